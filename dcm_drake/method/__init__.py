@@ -1,0 +1,1 @@
+"""The paper's method in pure numpy (no Drake): interpolation, preview, transitions, walking plans."""

@@ -1,0 +1,324 @@
+"""Multi-step VRP/DCM preview with terminal constraint, in closed form.
+
+Paper section II-C, eqs. (11)-(23); plus the closed-form CoM reference (beyond the paper). Pure numpy.
+
+``n_wp`` VRP waypoints are joined by ``n_phi = n_wp - 1`` transition phases (11)-(12). The DCM
+comes to rest on the last waypoint (terminal constraint (17)) and each phase ends where the next
+one starts (backward iteration (18)). :class:`DcmTrajectory` runs that recursion once, in O(n_phi),
+and then evaluates VRP, DCM and CoM at any time from per-phase coefficients. The linear maps of
+(20)-(23) from the stacked waypoints ``v_wp`` (``[v1x, v1y, v1z, v2x, ...]``) to the DCM are exposed
+for step adjustment (paper section III).
+
+Time ``t`` is global (0 at the start of the first phase). Outside ``[0, duration]`` every reference
+is held constant with zero derivatives: exact after the end (the DCM rests on the last waypoint),
+and exact before the start when the DCM starts at rest on the first waypoint (design choice D2).
+"""
+
+from __future__ import annotations
+
+import bisect
+import functools
+import math
+
+import numpy as np
+
+from dcm_drake.method.interpolation import (
+    check_order,
+    check_time_constant,
+    derivative,
+    interpolation_coefficients,
+    phase_weights,
+    polyval,
+    sigma_coefficients,
+    weighted_derivative_sum,
+)
+
+_I3 = np.eye(3)
+
+
+def check_waypoints_and_durations(vrp_waypoints, durations) -> tuple[np.ndarray, np.ndarray]:
+    """Validates a VRP waypoint array (n_wp, 3) and phase durations (n_wp - 1,); returns copies."""
+    waypoints = np.array(vrp_waypoints, dtype=float)
+    durations = np.array(durations, dtype=float)
+    if waypoints.ndim != 2 or waypoints.shape[1] != 3:
+        raise ValueError(f"vrp_waypoints must have shape (n_wp, 3), got {waypoints.shape}")
+    if waypoints.shape[0] < 2:
+        raise ValueError(
+            f"an empty plan: vrp_waypoints needs at least 2 waypoints, got {waypoints.shape[0]}"
+        )
+    if not np.all(np.isfinite(waypoints)):
+        bad = np.argwhere(~np.isfinite(waypoints))[0]
+        raise ValueError(f"vrp_waypoints must be finite; waypoint {bad[0]} is {waypoints[bad[0]]}")
+    if durations.shape != (waypoints.shape[0] - 1,):
+        raise ValueError(
+            f"durations must have shape (n_wp - 1,) = ({waypoints.shape[0] - 1},) for "
+            f"{waypoints.shape[0]} waypoints, got {durations.shape}"
+        )
+    if not np.all(np.isfinite(durations) & (durations > 0.0)):
+        bad = int(np.argmax(~(np.isfinite(durations) & (durations > 0.0))))
+        raise ValueError(f"durations must be finite and positive; phase {bad} lasts {durations[bad]}")
+    return waypoints, durations
+
+
+def boundary_dcm_maps(durations, b, order) -> tuple[np.ndarray, np.ndarray]:
+    """Scalar (n_phi, n_wp) maps from the waypoints to the phase start and end DCMs.
+
+    Every 3x3 block of ``A_xi0`` (20) and ``A_xiT`` (21) is a multiple of the identity, so
+    ``A_xi0 = kron(start, I3)`` and ``A_xiT = kron(end, I3)``. They depend on the timing only.
+    Built by the backward iteration (15), (17), (18) on the rows: O(n_phi * n_wp).
+    """
+    durations = np.asarray(durations, dtype=float)
+    b, order = check_time_constant(b), check_order(order)
+    n_phi = durations.size
+    start, end = np.zeros((n_phi, n_phi + 1)), np.zeros((n_phi, n_phi + 1))
+    nxt = np.zeros(n_phi + 1)
+    nxt[-1] = 1.0  # terminal constraint (17): xi_T,n_phi = v_wp,n_wp
+    for phi in range(n_phi - 1, -1, -1):
+        end[phi] = nxt  # backward iteration (18): xi_T,phi = xi_0,phi+1
+        alpha0, beta0, gamma0 = phase_weights(0.0, durations[phi], b, order)
+        start[phi] = gamma0 * end[phi]  # (15): gamma_phi(0) xi_T,phi ...
+        start[phi, phi] += alpha0  # ... + alpha_phi(0) v_wp,phi
+        start[phi, phi + 1] += beta0  # ... + beta_phi(0) v_wp,phi+1
+        nxt = start[phi]
+    return start, end
+
+
+def _elementwise(method):
+    """Lets a method of a scalar time also take an array of times, stacking the results."""
+
+    @functools.wraps(method)
+    def wrapper(self, t, *args, **kwargs):
+        if isinstance(t, (float, int)) or np.ndim(t) == 0:  # the fast path first: np.ndim costs ~2 us
+            return method(self, t, *args, **kwargs)
+        return np.array([method(self, ti, *args, **kwargs) for ti in np.asarray(t, dtype=float)])
+
+    return wrapper
+
+
+class DcmTrajectory:
+    """VRP, DCM and CoM references through VRP waypoints, with the terminal constraint (17).
+
+    Args:
+        vrp_waypoints: (n_wp, 3) VRP waypoints in world coordinates [m], n_wp >= 2.
+        durations: (n_wp - 1,) phase durations [s], each > 0.
+        b: DCM time constant ``sqrt(dz_vrp / g)`` [s], > 0.
+        order: VRP interpolation polynomial order of Table I: 0, 1, 3 or 5.
+
+    The DCM obeys ``xi_dot = (xi - v) / b`` (3) exactly and ends at rest on the last waypoint;
+    D1-D3 are *not* imposed here (see :func:`dcm_drake.method.transitions.solve_boundary_waypoints`).
+    """
+
+    def __init__(self, vrp_waypoints, durations, b, order=5):
+        self._waypoints, self._durations = check_waypoints_and_durations(vrp_waypoints, durations)
+        self.b = check_time_constant(b)
+        self.order = check_order(order)
+        self.n_waypoints = self._waypoints.shape[0]
+        self.n_phases = self.n_waypoints - 1
+        self._starts = np.concatenate(([0.0], np.cumsum(self._durations)))
+        self.duration = float(self._starts[-1])
+        self._start_list = self._starts[:-1].tolist()
+        self._build_phases()
+        self._com_cache: tuple[bytes, np.ndarray] | None = None
+
+    # ----------------------------------------------------------------------------- construction
+    def _build_phases(self):
+        """Per-phase polynomial coefficients and the backward iteration (15), (17), (18)."""
+        b, wp, T = self.b, self._waypoints, self._durations
+        self._v0, self._dv = wp[:-1], wp[1:] - wp[:-1]
+        self._f, self._f_dot, self._f_ddot, self._sigma, self._sigma_dot = [], [], [], [], []
+        self._rho, self._rho_dot = [], []
+        sigma_end = np.empty(self.n_phases)
+        for phi, duration in enumerate(T):
+            f = interpolation_coefficients(self.order, duration)
+            sig = sigma_coefficients(self.order, duration, b)
+            # The CoM's particular solution for the polynomial part of the DCM: sum_j (-b)^j sigma^(j).
+            rho = weighted_derivative_sum(sig, -b)
+            self._f.append(f.tolist())
+            self._f_dot.append(derivative(f).tolist())
+            self._f_ddot.append(derivative(derivative(f)).tolist())
+            self._sigma.append(sig.tolist())
+            self._sigma_dot.append(derivative(sig).tolist())
+            self._rho.append(rho.tolist())
+            self._rho_dot.append(derivative(rho).tolist())
+            sigma_end[phi] = polyval(sig, duration)
+        self._sigma_end = sigma_end
+        self._decay = np.exp(-T / b)  # e^(-T/b) = gamma_phi(0)
+        # Backward iteration: xi_T,n_phi = v_wp,n_wp (17), xi_T,phi = xi_0,phi+1 (18); (10) at t=0 (15).
+        xi_end = np.empty((self.n_phases, 3))
+        xi_start = np.empty((self.n_phases, 3))
+        nxt = wp[-1]
+        for phi in range(self.n_phases - 1, -1, -1):
+            xi_end[phi] = nxt
+            nxt = xi_start[phi] = self._dcm_local(phi, 0.0, xi_end)
+        self.dcm_phase_start, self.dcm_phase_end = xi_start, xi_end
+        # xi(t) = v0 + sigma(t) dv + e^((t-T)/b) c, c = xiT - v0 - sigma_T dv: the homogeneous part.
+        self._c = xi_end - self._v0 - sigma_end[:, None] * self._dv
+        for name in ("dcm_phase_start", "dcm_phase_end", "_c"):
+            getattr(self, name).setflags(write=False)
+
+    def _weights(self, phi, t) -> tuple[float, float, float]:
+        """``(alpha, beta, gamma)`` of (10) for phase ``phi`` at local time ``t``."""
+        sigma_t = polyval(self._sigma[phi], t)
+        gamma = math.exp((t - self._durations[phi]) / self.b)
+        alpha = 1.0 - sigma_t - gamma * (1.0 - self._sigma_end[phi])
+        beta = sigma_t - gamma * self._sigma_end[phi]
+        return alpha, beta, gamma
+
+    def _dcm_local(self, phi, t, xi_end):
+        alpha, beta, gamma = self._weights(phi, t)
+        return alpha * self._v0[phi] + beta * (self._v0[phi] + self._dv[phi]) + gamma * xi_end[phi]
+
+    # ----------------------------------------------------------------------------- plan data
+    @property
+    def vrp_waypoints(self) -> np.ndarray:
+        """(n_wp, 3) VRP waypoints [m] (a copy)."""
+        return self._waypoints.copy()
+
+    @property
+    def durations(self) -> np.ndarray:
+        """(n_phi,) phase durations [s] (a copy)."""
+        return self._durations.copy()
+
+    @property
+    def phase_start_times(self) -> np.ndarray:
+        """(n_phi + 1,) global times at which each phase starts, ending with ``duration`` [s]."""
+        return self._starts.copy()
+
+    def locate(self, t) -> tuple[int, float, bool]:
+        """``(phase index, local time, held)`` at global time ``t``; ``held`` outside [0, duration]."""
+        t = float(t)
+        if t != t:
+            raise ValueError("time t is NaN")
+        if t <= 0.0:
+            return 0, 0.0, t < 0.0
+        if t >= self.duration:
+            return self.n_phases - 1, float(self._durations[-1]), t > self.duration
+        phi = bisect.bisect_right(self._start_list, t) - 1
+        return phi, t - self._start_list[phi], False
+
+    # ----------------------------------------------------------------------------- evaluation
+    @_elementwise
+    def vrp(self, t) -> np.ndarray:
+        """VRP reference (5) [m]."""
+        phi, tl, held = self.locate(t)
+        if held and t > 0.0:
+            return self._waypoints[-1].copy()
+        return self._v0[phi] + polyval(self._f[phi], tl) * self._dv[phi]
+
+    @_elementwise
+    def vrp_dot(self, t) -> np.ndarray:
+        """VRP reference velocity [m/s]."""
+        phi, tl, held = self.locate(t)
+        return (0.0 if held else polyval(self._f_dot[phi], tl)) * self._dv[phi]
+
+    @_elementwise
+    def vrp_ddot(self, t) -> np.ndarray:
+        """VRP reference acceleration [m/s^2]."""
+        phi, tl, held = self.locate(t)
+        return (0.0 if held else polyval(self._f_ddot[phi], tl)) * self._dv[phi]
+
+    @_elementwise
+    def dcm(self, t) -> np.ndarray:
+        """DCM reference (10) [m]."""
+        phi, tl, held = self.locate(t)
+        if held and t > 0.0:
+            return self._waypoints[-1].copy()
+        gamma = math.exp((tl - self._durations[phi]) / self.b)
+        return self._v0[phi] + polyval(self._sigma[phi], tl) * self._dv[phi] + gamma * self._c[phi]
+
+    @_elementwise
+    def dcm_dot(self, t) -> np.ndarray:
+        """DCM reference velocity [m/s] (the time derivative of (10))."""
+        phi, tl, held = self.locate(t)
+        if held:
+            return np.zeros(3)
+        gamma = math.exp((tl - self._durations[phi]) / self.b)
+        return polyval(self._sigma_dot[phi], tl) * self._dv[phi] + (gamma / self.b) * self._c[phi]
+
+    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(vrp, dcm, dcm_dot)`` at one time: the three calls a 1 kHz control loop makes."""
+        return self.vrp(t), self.dcm(t), self.dcm_dot(t)
+
+    # ----------------------------------------------------------------------------- CoM (closed form)
+    def _com_phase_constants(self, com0) -> np.ndarray:
+        """Per-phase constants ``K`` of the CoM solution, propagated from ``com0`` through the phases.
+
+        In a phase, ``x(t) = v0 + rho(t) dv + (c/2) e^((t-T)/b) + K e^(-t/b)`` solves
+        ``xdot = -(x - xi)/b`` (2) exactly for the DCM (10): ``rho = sum_j (-b)^j sigma^(j)`` answers
+        the polynomial part, ``c/2`` the exponential part; ``K`` matches the phase's start CoM.
+        """
+        com0 = self.dcm_phase_start[0] if com0 is None else np.asarray(com0, dtype=float)
+        if com0.shape != (3,) or not np.all(np.isfinite(com0)):
+            raise ValueError(f"com0 must be a finite 3-vector, got {com0!r}")
+        key = com0.tobytes()
+        if self._com_cache is not None and self._com_cache[0] == key:
+            return self._com_cache[1]
+        K = np.empty((self.n_phases + 1, 3))  # the last row holds the CoM at the end of the plan
+        x_start = com0
+        for phi in range(self.n_phases):
+            T, half_c = self._durations[phi], 0.5 * self._c[phi]
+            K[phi] = x_start - self._v0[phi] - self._rho[phi][0] * self._dv[phi] - half_c * self._decay[phi]
+            x_start = (
+                self._v0[phi] + polyval(self._rho[phi], T) * self._dv[phi] + half_c + K[phi] * self._decay[phi]
+            )
+        K[-1] = x_start
+        self._com_cache = (key, K)
+        return K
+
+    @_elementwise
+    def com(self, t, com0=None) -> np.ndarray:
+        """CoM reference [m], the exact solution of (2) from ``com0`` (default: the DCM start, at rest)."""
+        return self._com_and_velocity(t, com0)[0]
+
+    @_elementwise
+    def com_dot(self, t, com0=None) -> np.ndarray:
+        """CoM reference velocity [m/s]."""
+        return self._com_and_velocity(t, com0)[1]
+
+    def _com_and_velocity(self, t, com0):
+        K = self._com_phase_constants(com0)
+        phi, tl, held = self.locate(t)
+        if held and t <= 0.0:
+            return K[0] + self._v0[0] + self._rho[0][0] * self._dv[0] + 0.5 * self._c[0] * self._decay[0], np.zeros(3)
+        if held:  # after the end the DCM rests on the last waypoint; the CoM converges to it
+            decay = math.exp(-(float(t) - self.duration) / self.b)
+            offset = K[-1] - self._waypoints[-1]
+            return self._waypoints[-1] + decay * offset, (-decay / self.b) * offset
+        rising = math.exp((tl - self._durations[phi]) / self.b)
+        falling = math.exp(-tl / self.b)
+        half_c, dv = 0.5 * self._c[phi], self._dv[phi]
+        x = self._v0[phi] + polyval(self._rho[phi], tl) * dv + rising * half_c + falling * K[phi]
+        xdot = polyval(self._rho_dot[phi], tl) * dv + (rising / self.b) * half_c - (falling / self.b) * K[phi]
+        return x, xdot
+
+    # ----------------------------------------------------------------------------- matrices (20)-(23)
+    @functools.cached_property
+    def _scalar_maps(self) -> tuple[np.ndarray, np.ndarray]:
+        return boundary_dcm_maps(self._durations, self.b, self.order)
+
+    @functools.cached_property
+    def A_xi0(self) -> np.ndarray:
+        """(3 n_phi, 3 n_wp) map from stacked waypoints to the phase start DCMs (20)."""
+        return np.kron(self._scalar_maps[0], _I3)
+
+    @functools.cached_property
+    def A_xiT(self) -> np.ndarray:
+        """(3 n_phi, 3 n_wp) map from stacked waypoints to the phase end DCMs (21)."""
+        return np.kron(self._scalar_maps[1], _I3)
+
+    def A_xi(self, t) -> np.ndarray:
+        """(3, 3 n_wp) matrix ``A_xi,phi(t)`` of (22)-(23): ``dcm(t) = A_xi(t) @ v_wp``."""
+        return np.kron(self.dcm_weights(t), _I3)
+
+    def dcm_weights(self, t) -> np.ndarray:
+        """(n_wp,) scalar weights of each waypoint in ``dcm(t)``; ``A_xi(t) = kron(weights, I3)``."""
+        phi, tl, held = self.locate(t)
+        weights = np.zeros(self.n_waypoints)
+        if held and t > 0.0:
+            weights[-1] = 1.0
+            return weights
+        alpha, beta, gamma = self._weights(phi, tl)
+        weights += gamma * self._scalar_maps[1][phi]  # (23)
+        weights[phi] += alpha
+        weights[phi + 1] += beta
+        return weights

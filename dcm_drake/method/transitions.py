@@ -1,0 +1,55 @@
+"""Standing -> walking -> standing continuity: design choices D1-D3, eqs. (25)-(26). Pure numpy.
+
+When standing, VRP and DCM coincide and the DCM is at rest. For walking to start and stop
+without a jump in the commanded VRP of the tracking law (24), the waypoints obey:
+
+- D1: ``v_wp,1 = v_stand,ini``;
+- D2: ``xi_ref,0,1 = row3(A_xi0, 1) v_wp = v_stand,ini`` (the DCM starts at rest; this fixes
+  waypoint 2);
+- D3: ``v_wp,n_wp = v_stand,end`` (with the terminal constraint (17) the DCM ends at rest there).
+
+Stacked, ``B_wp v_wp = b_wp`` (25) with ``b_wp = [v_ini; v_ini; v_wp,uc; v_end]``, solved by (26).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dcm_drake.method.preview import boundary_dcm_maps, check_waypoints_and_durations
+
+_I3 = np.eye(3)
+
+
+def _scalar_boundary_matrix(durations, b, order) -> np.ndarray:
+    durations = np.asarray(durations, dtype=float)
+    n_wp = durations.size + 1
+    if n_wp < 3:
+        raise ValueError(f"D1-D3 need at least 3 waypoints (2 phases), got {n_wp} waypoints")
+    B = np.eye(n_wp)
+    B[1] = boundary_dcm_maps(durations, b, order)[0][0]  # row3(A_xi0, 1): D2
+    return B
+
+
+def waypoint_boundary_matrix(durations, b, order=5) -> np.ndarray:
+    """``B_wp`` of (25), shape (3 n_wp, 3 n_wp); invertible for all positive durations."""
+    return np.kron(_scalar_boundary_matrix(durations, b, order), _I3)
+
+
+def solve_boundary_waypoints(v_stand_ini, free_waypoints, v_stand_end, durations, b, order=5) -> np.ndarray:
+    """VRP waypoints (n_wp, 3) obeying D1-D3 for given free waypoints ``v_wp,uc``, eq. (26).
+
+    Args:
+        v_stand_ini: initial standing VRP (3,) [m].
+        free_waypoints: (n_uc, 3) waypoints 3 .. n_wp - 1 [m] (may be empty: n_uc = 0).
+        v_stand_end: final standing VRP (3,) [m].
+        durations: (n_uc + 2,) phase durations [s].
+        b: DCM time constant [s]; order: Table I order.
+
+    Returns:
+        ``v_wp`` with ``v_wp[0] = v_stand_ini``, ``v_wp[1]`` solved so the DCM starts at rest on
+        ``v_stand_ini``, ``v_wp[2:-1] = free_waypoints``, ``v_wp[-1] = v_stand_end``.
+    """
+    free = np.asarray(free_waypoints, dtype=float).reshape(-1, 3)
+    rhs = np.vstack([v_stand_ini, v_stand_ini, free, v_stand_end])  # b_wp, one row per waypoint
+    check_waypoints_and_durations(rhs, durations)
+    return np.linalg.solve(_scalar_boundary_matrix(durations, b, order), rhs)

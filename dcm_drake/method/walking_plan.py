@@ -1,0 +1,351 @@
+"""From footsteps and timing to VRP waypoints, phase durations and a contact schedule. Pure numpy.
+
+World frame: x forward, y left, z up; SI units (m, s, rad). A footstep is the pose of a sole
+frame (its centre on the sole plane) given by a 3-D position and a yaw angle.
+
+The walk, for ``n`` footsteps (each the landing of one swing foot)::
+
+    phase:    init-a   init-b    SS_1   DS_1   SS_2  ...   SS_n    final
+    support:  <-- double -->    stance  double stance      stance  double
+    VRP:   v_ini -> w2 -> F_1 -> F_1' -> F_2 -> F_2' ... F_n'  -> v_end
+
+``F_k`` / ``F_k'`` are the VRP at the start / end of single support ``k``: ``dz_vrp`` above the
+stance sole, moving ``ss_vrp_travel`` forward along the foot. ``v_ini`` and ``v_end`` sit
+``dz_vrp`` above the middle of the two feet. ``w2`` is fixed by D2 (the DCM starts at rest on
+``v_ini``); the initial transfer time is split equally between init-a and init-b. The VRP follows
+the footstep heights, so stairs and other non-level footsteps are planned in 3-D.
+"""
+
+from __future__ import annotations
+
+import bisect
+import dataclasses
+import functools
+import math
+
+import numpy as np
+
+from dcm_drake.method.preview import DcmTrajectory
+from dcm_drake.method.transitions import solve_boundary_waypoints
+
+GRAVITY = 9.81
+SIDES = ("left", "right")
+
+
+def _other(side: str) -> str:
+    return "right" if side == "left" else "left"
+
+
+def _check_side(side) -> str:
+    if side not in SIDES:
+        raise ValueError(f"a foot side must be 'left' or 'right', got {side!r}")
+    return side
+
+
+def _check_finite(name: str, value) -> float:
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value}")
+    return value
+
+
+def _check_positive(name: str, value) -> float:
+    value = _check_finite(name, value)
+    if value <= 0.0:
+        raise ValueError(f"{name} must be positive, got {value}")
+    return value
+
+
+def _rotation_z(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@dataclasses.dataclass(frozen=True)
+class Footstep:
+    """A sole pose: ``side`` ('left' or 'right'), sole-centre ``position`` (3,) [m], ``yaw`` [rad]."""
+
+    side: str
+    position: np.ndarray
+    yaw: float = 0.0
+
+    def __post_init__(self):
+        _check_side(self.side)
+        position = np.array(self.position, dtype=float)
+        if position.shape != (3,) or not np.all(np.isfinite(position)):
+            raise ValueError(f"footstep position must be a finite 3-vector, got {self.position!r}")
+        position.setflags(write=False)
+        object.__setattr__(self, "position", position)
+        object.__setattr__(self, "yaw", _check_finite("footstep yaw", self.yaw))
+
+    def to_world(self, offset_in_sole) -> np.ndarray:
+        """A point given in this sole's frame, in world coordinates."""
+        return self.position + _rotation_z(self.yaw) @ np.asarray(offset_in_sole, dtype=float)
+
+    def in_frame_of(self, other: "Footstep") -> tuple[np.ndarray, float]:
+        """This footstep's position and yaw expressed in ``other``'s sole frame."""
+        relative = _rotation_z(other.yaw).T @ (self.position - other.position)
+        yaw = math.remainder(self.yaw - other.yaw, math.tau)
+        return relative, yaw
+
+
+@dataclasses.dataclass
+class GaitTiming:
+    """Durations [s] of the walk's phases.
+
+    Args:
+        single_support_s: one foot swings.
+        double_support_s: the VRP moves from one foot to the next.
+        initial_transfer_s: from standing on both feet to the first single support (init-a + init-b).
+        final_transfer_s: from the last single support to standing on both feet.
+    """
+
+    single_support_s: float = 0.8
+    double_support_s: float = 0.2
+    initial_transfer_s: float = 1.0
+    final_transfer_s: float = 1.0
+
+    def __post_init__(self):
+        for field in dataclasses.fields(self):
+            _check_positive(f"GaitTiming.{field.name}", getattr(self, field.name))
+
+
+@dataclasses.dataclass
+class FootstepLimits:
+    """Where a swing foot may land, in the stance sole's frame (x forward, y towards the swing side).
+
+    Defaults suit a Toro-sized robot (leg length ~0.9 m, sole 0.22 m x 0.11 m).
+    """
+
+    max_forward_m: float = 0.45
+    max_backward_m: float = 0.30
+    min_width_m: float = 0.12
+    max_width_m: float = 0.50
+    max_turn_rad: float = 0.8
+    max_rise_m: float = 0.25
+
+    def check(self, step: Footstep, stance: Footstep, index: int) -> None:
+        """Raises ValueError naming footstep ``index`` and the limit it breaks."""
+        (x, y, z), yaw = step.in_frame_of(stance)
+        width = y if step.side == "left" else -y
+        problems = []
+        if x > self.max_forward_m:
+            problems.append(f"{x:.3f} m forward > max_forward_m {self.max_forward_m}")
+        if -x > self.max_backward_m:
+            problems.append(f"{-x:.3f} m backward > max_backward_m {self.max_backward_m}")
+        if width < self.min_width_m:
+            problems.append(f"width {width:.3f} m < min_width_m {self.min_width_m} (legs would cross or collide)")
+        if width > self.max_width_m:
+            problems.append(f"width {width:.3f} m > max_width_m {self.max_width_m}")
+        if abs(yaw) > self.max_turn_rad:
+            problems.append(f"turn {yaw:.3f} rad beyond max_turn_rad {self.max_turn_rad}")
+        if abs(z) > self.max_rise_m:
+            problems.append(f"height change {z:.3f} m beyond max_rise_m {self.max_rise_m}")
+        if problems:
+            raise ValueError(f"footstep {index} ({step.side}) is unreachable from the stance foot: " + "; ".join(problems))
+
+
+@dataclasses.dataclass(frozen=True)
+class ContactPhase:
+    """One interval of the contact schedule.
+
+    ``support`` is 'double', 'left' or 'right' (the stance foot). In single support, ``swing_side``
+    names the swinging foot, which moves from ``swing_start`` to ``swing_target``.
+    """
+
+    start_s: float
+    end_s: float
+    support: str
+    swing_side: str | None = None
+    swing_start: Footstep | None = None
+    swing_target: Footstep | None = None
+
+    @property
+    def duration_s(self) -> float:
+        return self.end_s - self.start_s
+
+    def in_contact(self, side: str) -> bool:
+        return self.support in ("double", side)
+
+
+@dataclasses.dataclass(frozen=True)
+class WalkingPlan:
+    """A walk: its DCM/VRP/CoM ``trajectory`` (obeying D1-D3), footsteps and contact schedule.
+
+    Attributes:
+        trajectory: the :class:`DcmTrajectory` (starts and ends at rest).
+        footsteps: the landed footsteps, in order.
+        initial_feet / final_feet: ``{'left': Footstep, 'right': Footstep}`` before and after.
+        contact_schedule: the :class:`ContactPhase` intervals, covering ``[0, trajectory.duration]``.
+        timing, dz_vrp [m], b [s].
+    """
+
+    trajectory: DcmTrajectory
+    footsteps: tuple[Footstep, ...]
+    initial_feet: dict
+    final_feet: dict
+    contact_schedule: tuple[ContactPhase, ...]
+    timing: GaitTiming
+    dz_vrp: float
+
+    @property
+    def b(self) -> float:
+        return self.trajectory.b
+
+    @property
+    def duration(self) -> float:
+        return self.trajectory.duration
+
+    def contact_phase_at(self, t: float) -> ContactPhase:
+        """The contact phase at time ``t`` (clamped to the plan: before, the first; after, the last)."""
+        index = bisect.bisect_right(self._phase_starts, float(t)) - 1
+        return self.contact_schedule[min(max(index, 0), len(self.contact_schedule) - 1)]
+
+    @functools.cached_property
+    def _phase_starts(self) -> list:
+        return [phase.start_s for phase in self.contact_schedule]
+
+    def feet_at(self, t: float) -> dict:
+        """``{'left': Footstep, 'right': Footstep}``: where each foot stands or is going at time ``t``.
+
+        A swinging foot is given by its target; a foot in contact by where it stands.
+        """
+        feet = dict(self.initial_feet)
+        for phase in self.contact_schedule:
+            if phase.start_s > t:
+                break
+            if phase.swing_target is not None:
+                feet[phase.swing_side] = phase.swing_target
+        return feet
+
+
+def plan_from_footsteps(
+    footsteps,
+    initial_left: Footstep,
+    initial_right: Footstep,
+    timing: GaitTiming | None = None,
+    dz_vrp: float = 0.94,
+    order: int = 5,
+    ss_vrp_travel: float = 0.0,
+    limits: FootstepLimits | None = FootstepLimits(),
+    gravity: float = GRAVITY,
+) -> WalkingPlan:
+    """Plans the VRP/DCM references and contact schedule for a list of footsteps.
+
+    Args:
+        footsteps: the swing foot landings in order; sides must alternate.
+        initial_left, initial_right: where the feet stand at the start.
+        timing: :class:`GaitTiming` (defaults if None).
+        dz_vrp: VRP height above the soles [m]; ``b = sqrt(dz_vrp / g)``.
+        order: VRP interpolation order (Table I).
+        ss_vrp_travel: how far the VRP moves forward along the stance foot during single support [m].
+        limits: :class:`FootstepLimits` every step is checked against (None: no check).
+    """
+    timing = timing or GaitTiming()
+    footsteps = tuple(footsteps)
+    if not footsteps:
+        raise ValueError("an empty plan: footsteps must hold at least one footstep")
+    if initial_left.side != "left" or initial_right.side != "right":
+        raise ValueError("initial_left must be a 'left' footstep and initial_right a 'right' one")
+    dz_vrp = _check_positive("dz_vrp", dz_vrp)
+    ss_vrp_travel = _check_finite("ss_vrp_travel", ss_vrp_travel)
+    b = math.sqrt(dz_vrp / _check_positive("gravity", gravity))
+    lift = np.array([0.0, 0.0, dz_vrp])
+
+    feet = {"left": initial_left, "right": initial_right}
+    initial_feet = dict(feet)
+    free_waypoints, durations = [], [0.5 * timing.initial_transfer_s] * 2
+    schedule = [ContactPhase(0.0, timing.initial_transfer_s, "double")]
+    previous_swing = None
+    for index, step in enumerate(footsteps):
+        if step.side == previous_swing:
+            raise ValueError(f"footstep {index}: sides must alternate, two '{step.side}' steps in a row")
+        stance = feet[_other(step.side)]
+        if limits is not None:
+            limits.check(step, stance, index)
+        free_waypoints += [
+            stance.to_world([-0.5 * ss_vrp_travel, 0.0, 0.0]) + lift,
+            stance.to_world([0.5 * ss_vrp_travel, 0.0, 0.0]) + lift,
+        ]
+        t0 = schedule[-1].end_s
+        schedule.append(
+            ContactPhase(t0, t0 + timing.single_support_s, stance.side, step.side, feet[step.side], step)
+        )
+        durations.append(timing.single_support_s)
+        if index < len(footsteps) - 1:
+            durations.append(timing.double_support_s)
+            schedule.append(ContactPhase(schedule[-1].end_s, schedule[-1].end_s + timing.double_support_s, "double"))
+        feet[step.side] = step
+        previous_swing = step.side
+    durations.append(timing.final_transfer_s)
+    schedule.append(ContactPhase(schedule[-1].end_s, schedule[-1].end_s + timing.final_transfer_s, "double"))
+
+    v_ini = 0.5 * (initial_left.position + initial_right.position) + lift
+    v_end = 0.5 * (feet["left"].position + feet["right"].position) + lift
+    waypoints = solve_boundary_waypoints(v_ini, free_waypoints, v_end, durations, b, order)
+    trajectory = DcmTrajectory(waypoints, durations, b, order)
+    return WalkingPlan(trajectory, footsteps, initial_feet, dict(feet), tuple(schedule), timing, dz_vrp)
+
+
+def plan_walk(
+    n_steps: int,
+    step_length: float = 0.2,
+    step_width: float = 0.2,
+    step_height: float = 0.0,
+    turn_per_step: float = 0.0,
+    lateral_step: float = 0.0,
+    timing: GaitTiming | None = None,
+    order: int = 5,
+    dz_vrp: float = 0.94,
+    first_swing: str | None = None,
+    close_feet: bool = True,
+    start_position=(0.0, 0.0, 0.0),
+    start_yaw: float = 0.0,
+    ss_vrp_travel: float = 0.0,
+    limits: FootstepLimits | None = FootstepLimits(),
+) -> WalkingPlan:
+    """Plans a standing -> walking -> standing sequence of ``n_steps`` footsteps.
+
+    A walking frame starts at ``start_position``/``start_yaw`` between the feet (``step_width``
+    apart) and, at each step, turns by ``turn_per_step`` and moves by ``step_length`` forward,
+    ``lateral_step`` to the left and ``step_height`` up, in its new heading. The swing foot lands
+    ``step_width / 2`` to its side of the frame. With ``close_feet`` the last footstep instead lands
+    beside the other foot, so the robot ends standing with its feet side by side.
+
+    ``first_swing`` (default: the foot on the side of travel for sideways or turning walks, else
+    'right'). Returns a :class:`WalkingPlan`; raises ValueError for bad or unreachable plans.
+    """
+    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
+        raise ValueError(f"n_steps must be an integer >= 1, got {n_steps!r}")
+    step_length, lateral_step, step_height, turn_per_step, start_yaw = (
+        _check_finite(name, value)
+        for name, value in (
+            ("step_length", step_length),
+            ("lateral_step", lateral_step),
+            ("step_height", step_height),
+            ("turn_per_step", turn_per_step),
+            ("start_yaw", start_yaw),
+        )
+    )
+    half_width = 0.5 * _check_positive("step_width", step_width)
+    if first_swing is None:
+        sideways = lateral_step if lateral_step != 0.0 else turn_per_step
+        first_swing = "left" if sideways > 0.0 else "right"
+    side = _check_side(first_swing)
+
+    def foot(side_, position, yaw):
+        sign = 1.0 if side_ == "left" else -1.0
+        return Footstep(side_, position + _rotation_z(yaw) @ [0.0, sign * half_width, 0.0], yaw)
+
+    position, yaw = np.array(start_position, dtype=float), start_yaw
+    initial_left, initial_right = foot("left", position, yaw), foot("right", position, yaw)
+    footsteps = []
+    for k in range(n_steps):
+        if not (close_feet and k == n_steps - 1):
+            yaw += turn_per_step
+            position = position + _rotation_z(yaw) @ [step_length, lateral_step, step_height]
+        footsteps.append(foot(side, position, yaw))
+        side = _other(side)
+    return plan_from_footsteps(
+        footsteps, initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits
+    )

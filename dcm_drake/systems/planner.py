@@ -1,0 +1,83 @@
+"""``DcmPlanner``: serves a :class:`~dcm_drake.method.walking_plan.WalkingPlan` at 1 kHz."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from dcm_drake.method.walking_plan import SIDES, WalkingPlan
+
+# Output ports, each backed by its own discrete-state group: name -> size.
+_OUTPUTS = {
+    "vrp_ref": 3,  # VRP reference v_ref(t) (5) [m]
+    "dcm_ref": 3,  # DCM reference xi_ref(t) (10) [m]
+    "dcm_ref_dot": 3,  # its time derivative [m/s]
+    "com_ref": 3,  # CoM reference, closed form of (2) [m]
+    "com_ref_dot": 3,  # [m/s]
+    "contact_state": 2,  # [left, right]: 1 in contact, 0 swinging
+    "foot_targets": 8,  # [left x, y, z, yaw, right x, y, z, yaw]: where each foot stands or will land
+    "swing_progress": 1,  # fraction of the current single support elapsed, 0 in double support
+}
+
+
+class DcmPlanner(LeafSystem):
+    """Samples a walking plan's references every ``period`` seconds (periodic discrete update).
+
+    Args:
+        plan: the :class:`WalkingPlan` to serve.
+        period: update period [s] (1 kHz by default).
+        start_time_s: simulation time at which the plan's time 0 falls; before it the plan's
+            initial standing references are held.
+
+    Output ports: ``vrp_ref``, ``dcm_ref``, ``dcm_ref_dot``, ``com_ref``, ``com_ref_dot`` (3 each),
+    ``contact_state`` (2), ``foot_targets`` (8), ``swing_progress`` (1).
+
+    Timing: the update at ``t_k`` stores the plan at the *next* tick ``t_k + period``. Drake runs all
+    discrete updates due at ``t_{k+1}`` on the state from before them, and publishes (loggers)
+    just before them, so a controller updating at ``t_{k+1}`` and a logger sampling at ``t_{k+1}``
+    both see the plan at exactly ``t_{k+1} - start_time_s``: no tick of delay.
+    """
+
+    def __init__(self, plan: WalkingPlan, period: float = 1e-3, start_time_s: float = 0.0):
+        super().__init__()
+        if not (np.isfinite(period) and period > 0.0):
+            raise ValueError(f"period must be finite and positive, got {period}")
+        if not np.isfinite(start_time_s):
+            raise ValueError(f"start_time_s must be finite, got {start_time_s}")
+        self._plan, self._start_time_s = plan, float(start_time_s)
+        self._period, self._state_index = float(period), {}
+        initial = self.sample(0.0)
+        for name, size in _OUTPUTS.items():
+            index = self.DeclareDiscreteState(BasicVector(initial[name]))
+            self._state_index[name] = index
+            self.DeclareStateOutputPort(name, index)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+
+    @property
+    def plan(self) -> WalkingPlan:
+        return self._plan
+
+    def sample(self, time: float) -> dict:
+        """Every output at simulation ``time``, as a dict of arrays (the update's pure function)."""
+        t = float(time) - self._start_time_s
+        trajectory = self._plan.trajectory
+        vrp, dcm, dcm_dot = trajectory.evaluate(t)
+        phase = self._plan.contact_phase_at(t)
+        feet = self._plan.feet_at(t)
+        progress = 0.0
+        if phase.swing_side is not None:
+            progress = min(max((t - phase.start_s) / phase.duration_s, 0.0), 1.0)
+        return {
+            "vrp_ref": vrp,
+            "dcm_ref": dcm,
+            "dcm_ref_dot": dcm_dot,
+            "com_ref": trajectory.com(t),
+            "com_ref_dot": trajectory.com_dot(t),
+            "contact_state": np.array([float(phase.in_contact(side)) for side in SIDES]),
+            "foot_targets": np.concatenate([np.append(feet[side].position, feet[side].yaw) for side in SIDES]),
+            "swing_progress": np.array([progress]),
+        }
+
+    def _update(self, context, discrete_state):
+        for name, value in self.sample(context.get_time() + self._period).items():
+            discrete_state.get_mutable_vector(self._state_index[name]).SetFromVector(value)

@@ -1,0 +1,200 @@
+"""Checks of the humanoid model and of the plant built around it (dcm_drake.robot)."""
+
+import numpy as np
+import pytest
+from pydrake.geometry import Role, Sphere
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import RevoluteJoint
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.controllers import PidController
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from dcm_drake.robot import (
+    HUMANOID,
+    HUNT_CROSSLEY_DISSIPATION,
+    POINT_CONTACT_STIFFNESS,
+    RELAXATION_TIME,
+    SIDES,
+    add_humanoid,
+    build_plant,
+    standing_positions,
+)
+
+
+@pytest.fixture(scope="module")
+def model():
+    builder = DiagramBuilder()
+    plant, scene_graph, instance = build_plant(builder)
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, standing_positions(plant, instance))
+    return plant, scene_graph, instance, context
+
+
+def revolute_joints(plant):
+    joints = (plant.get_joint(i) for i in plant.GetJointIndices())
+    return [j for j in joints if isinstance(j, RevoluteJoint)]
+
+
+def geometries(plant, scene_graph, body, role):
+    """(id, shape, X_WG) of a body's geometries with the given role; needs a plant context."""
+    inspector = scene_graph.model_inspector()
+    for geometry_id in inspector.GetGeometries(plant.GetBodyFrameIdOrThrow(body.index()), role):
+        yield geometry_id, inspector.GetShape(geometry_id), inspector.GetPoseInFrame(geometry_id)
+
+
+def sphere_bottoms_in_world(plant, scene_graph, context, side):
+    foot = plant.GetBodyByName(HUMANOID.foot_body_names[side])
+    X_WF = plant.EvalBodyPoseInWorld(context, foot)
+    bottoms = []
+    for _, shape, X_FG in geometries(plant, scene_graph, foot, Role.kProximity):
+        assert isinstance(shape, Sphere)
+        bottoms.append(X_WF.multiply(X_FG.translation()) - [0, 0, shape.radius()])
+    return np.array(bottoms)
+
+
+def test_mass(model):
+    plant, _, _, context = model
+    mass = plant.CalcTotalMass(context)
+    assert 70.0 <= mass <= 85.0
+    assert mass == pytest.approx(HUMANOID.mass)
+
+
+def test_standing_com_and_height(model):
+    plant, scene_graph, _, context = model
+    com = plant.CalcCenterOfMassPositionInWorld(context)
+    assert 0.90 <= com[2] <= 0.95
+    # The CoM is over the middle of the stance (the nominal angles are chosen for that).
+    np.testing.assert_allclose(com[:2], 0.0, atol=0.01)
+    head = plant.GetBodyByName("head")
+    X_WH = plant.EvalBodyPoseInWorld(context, head)
+    top = max(
+        X_WH.multiply(X_HG.translation())[2] + shape.radius()
+        for _, shape, X_HG in geometries(plant, scene_graph, head, Role.kIllustration)
+        if isinstance(shape, Sphere)
+    )
+    assert 1.65 <= top <= 1.80
+
+
+def test_legs_are_six_revolute_dof_chains(model):
+    plant, _, _, _ = model
+    joint_to_child = {j.child_body().name(): j for j in revolute_joints(plant)}
+    for side in SIDES:
+        # Walk from the foot up to the pelvis: exactly the six named leg joints, no others.
+        chain, body = [], HUMANOID.foot_body_names[side]
+        while body != "pelvis":
+            joint = joint_to_child[body]
+            chain.append(joint.name())
+            body = joint.parent_body().name()
+        assert tuple(reversed(chain)) == HUMANOID.leg_joint_names[side]
+
+
+def test_every_joint_limited_damped_and_actuated(model):
+    plant, _, _, _ = model
+    joints = revolute_joints(plant)
+    assert len(joints) == plant.num_actuators() == len(HUMANOID.actuated_joint_names)
+    actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices()]
+    assert tuple(a.name() for a in actuators) == HUMANOID.actuated_joint_names
+    for actuator in actuators:
+        joint = actuator.joint()
+        assert joint.name() == actuator.name()
+        assert np.all(np.isfinite(joint.position_lower_limits()))
+        assert np.all(np.isfinite(joint.position_upper_limits()))
+        assert np.all(np.isfinite(joint.velocity_upper_limits()))
+        assert 0 < actuator.effort_limit() < np.inf
+        assert joint.default_damping() > 0
+        assert actuator.default_rotor_inertia() > 0
+        assert actuator.default_gear_ratio() > 0
+        angle = HUMANOID.nominal_joint_angles[joint.name()]
+        assert joint.position_lower_limits()[0] <= angle <= joint.position_upper_limits()[0]
+
+
+def test_soles_touch_ground_and_match_info(model):
+    plant, scene_graph, _, context = model
+    inspector = scene_graph.model_inspector()
+    for side in SIDES:
+        bottoms = sphere_bottoms_in_world(plant, scene_graph, context, side)
+        assert len(bottoms) == 4
+        np.testing.assert_allclose(bottoms[:, 2], 0.0, atol=1e-3)
+        sole = plant.GetFrameByName(HUMANOID.sole_frame_names[side])
+        np.testing.assert_allclose(
+            sole.CalcPoseInWorld(context).translation(),
+            [0.0, HUMANOID.stance_half_width * (1 if side == "l" else -1), 0.0],
+            atol=1e-9,
+        )
+        # The info's corner points are the sphere bottoms, in the foot frame.
+        foot = plant.GetBodyByName(HUMANOID.foot_body_names[side])
+        X_FW = plant.EvalBodyPoseInWorld(context, foot).inverse()
+        in_foot = sorted(map(tuple, (X_FW.multiply(b) for b in bottoms)))
+        np.testing.assert_allclose(in_foot, sorted(map(tuple, HUMANOID.sole_corners[side])),
+                                   atol=1e-12)
+        # The ground material in robot.py repeats the soles' one.
+        for geometry_id, _, _ in geometries(plant, scene_graph, foot, Role.kProximity):
+            props = inspector.GetProximityProperties(geometry_id)
+            assert props.GetProperty("material", "point_contact_stiffness") == \
+                POINT_CONTACT_STIFFNESS
+            assert props.GetProperty("material", "relaxation_time") == RELAXATION_TIME
+            assert props.GetProperty("material", "hunt_crossley_dissipation") == \
+                HUNT_CROSSLEY_DISSIPATION
+
+
+def test_missing_model_raises_naming_the_path(tmp_path):
+    missing = tmp_path / "no_such_humanoid.urdf"
+    with pytest.raises(FileNotFoundError, match=str(missing)):
+        add_humanoid(MultibodyPlant(1e-3), missing)
+
+
+def pd_standing_diagram():
+    """Bare plant holding the nominal stance with a stiff joint PD (C++ PidController).
+
+    Ankle stiffness must exceed ~m g h (76 kg * 9.81 * 0.85 m ~ 630 N m/rad) or the pose topples."""
+    builder = DiagramBuilder()
+    plant, scene_graph, instance = build_plant(builder)
+    q0 = standing_positions(plant, instance)
+    nq, nu = plant.num_positions(), plant.num_actuators()
+    actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices()]
+    # Rows pick each actuated joint's position and velocity from the plant state, in actuator
+    # order, so the PID output is directly the actuation vector.
+    projection = np.zeros((2 * nu, plant.num_multibody_states()))
+    for row, actuator in enumerate(actuators):
+        projection[row, actuator.joint().position_start()] = 1.0
+        projection[nu + row, nq + actuator.joint().velocity_start()] = 1.0
+    is_leg_or_torso = np.array(["shoulder" not in a.name() and "elbow" not in a.name()
+                                for a in actuators])
+    kp = np.where(is_leg_or_torso, 2000.0, 300.0)
+    kd = np.where(is_leg_or_torso, 40.0, 10.0)
+    pid = builder.AddSystem(PidController(projection, kp, np.zeros(nu), kd))
+    desired = builder.AddSystem(ConstantVectorSource(np.r_[projection[:nu, :nq] @ q0, np.zeros(nu)]))
+    builder.Connect(plant.get_state_output_port(), pid.get_input_port_estimated_state())
+    builder.Connect(desired.get_output_port(), pid.get_input_port_desired_state())
+    builder.Connect(pid.get_output_port_control(), plant.get_actuation_input_port(instance))
+    diagram = builder.Build()
+    return diagram, plant, scene_graph, q0
+
+
+def test_pd_held_stance_is_steady():
+    diagram, plant, scene_graph, q0 = pd_standing_diagram()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositions(plant_context, q0)
+    pelvis = plant.GetBodyByName("pelvis")
+    soles = [plant.GetFrameByName(HUMANOID.sole_frame_names[s]) for s in SIDES]
+
+    def observe():
+        return (plant.EvalBodyPoseInWorld(plant_context, pelvis).translation()[2],
+                np.array([f.CalcPoseInWorld(plant_context).translation()[:2] for f in soles]))
+
+    height0, feet0 = observe()
+    simulator.AdvanceTo(1.5)
+    height, feet = observe()
+    assert abs(height - height0) < 0.02
+    assert np.max(np.linalg.norm(feet - feet0, axis=1)) < 2e-3
+    # Eight steady sphere/ground contacts (a rocking foot would drop some).
+    contacts = plant.get_contact_results_output_port().Eval(plant_context)
+    assert contacts.num_point_pair_contacts() == 8
+    assert np.linalg.norm(plant.GetVelocities(plant_context)) < 1e-2
+    # Sinkage under the full weight stays below 1 mm.
+    for side in SIDES:
+        bottoms = sphere_bottoms_in_world(plant, scene_graph, plant_context, side)
+        assert np.all(bottoms[:, 2] > -1e-3)

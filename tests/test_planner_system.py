@@ -1,0 +1,76 @@
+"""The DcmPlanner LeafSystem in isolation: constructed, simulated, compared with the pure plan."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from dcm_drake import DcmPlanner, plan_walk
+
+PORTS = {
+    "vrp_ref": 3,
+    "dcm_ref": 3,
+    "dcm_ref_dot": 3,
+    "com_ref": 3,
+    "com_ref_dot": 3,
+    "contact_state": 2,
+    "foot_targets": 8,
+    "swing_progress": 1,
+}
+
+
+@pytest.fixture(scope="module")
+def plan():
+    return plan_walk(3, step_length=0.25)
+
+
+def test_ports_and_periodic_update(plan):
+    planner = DcmPlanner(plan)
+    for name, size in PORTS.items():
+        assert planner.GetOutputPort(name).size() == size
+    assert planner.num_input_ports() == 0
+    assert planner.GetUniquePeriodicDiscreteUpdateAttribute().period_sec() == pytest.approx(1e-3)
+
+
+def test_logged_outputs_match_the_pure_plan(plan):
+    start = 0.5
+    builder = DiagramBuilder()
+    planner = builder.AddSystem(DcmPlanner(plan, start_time_s=start))
+    loggers = {name: LogVectorOutput(planner.GetOutputPort(name), builder, 1e-3) for name in ("dcm_ref", "vrp_ref", "com_ref", "contact_state")}
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(start + 2.5)
+    context = simulator.get_context()
+    log = loggers["dcm_ref"].FindLog(context)
+    times = log.sample_times()
+    assert times.size > 2000
+    # No tick of delay: the sample logged at t is the plan at t.
+    t_plan = times - start
+    np.testing.assert_allclose(log.data().T, plan.trajectory.dcm(t_plan), atol=1e-12)
+    np.testing.assert_allclose(loggers["vrp_ref"].FindLog(context).data().T, plan.trajectory.vrp(t_plan), atol=1e-12)
+    np.testing.assert_allclose(loggers["com_ref"].FindLog(context).data().T, plan.trajectory.com(t_plan), atol=1e-12)
+    contact = loggers["contact_state"].FindLog(context).data().T
+    expected = [[plan.contact_phase_at(t).in_contact(s) for s in ("left", "right")] for t in t_plan]
+    np.testing.assert_array_equal(contact, np.array(expected, dtype=float))
+    assert contact.min() == 0.0  # a foot did swing in this window
+
+
+def test_sample_and_state_agree_in_a_bare_context(plan):
+    planner = DcmPlanner(plan)
+    simulator = Simulator(planner)
+    simulator.AdvanceTo(1.3005)
+    context = simulator.get_context()
+    expected = planner.sample(1.301)  # the update at t = 1.300 stored the plan for the next tick
+    for name in PORTS:
+        np.testing.assert_allclose(planner.GetOutputPort(name).Eval(context), expected[name], atol=1e-12)
+    # during the first single support the right foot swings towards its first footstep
+    assert expected["contact_state"].tolist() == [1.0, 0.0]
+    np.testing.assert_allclose(expected["foot_targets"][4:7], plan.footsteps[0].position)
+    assert 0.0 < expected["swing_progress"][0] < 1.0
+
+
+@pytest.mark.parametrize("kwargs", [{"period": 0.0}, {"period": float("nan")}, {"start_time_s": float("inf")}])
+def test_bad_arguments_raise(plan, kwargs):
+    with pytest.raises(ValueError):
+        DcmPlanner(plan, **kwargs)
