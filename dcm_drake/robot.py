@@ -176,11 +176,10 @@ def standing_positions(
     for name, angle in info.nominal_joint_angles.items():
         plant.GetJointByName(name, model_instance).set_angle(context, angle)
     pelvis = plant.GetBodyByName("pelvis", model_instance)
+    soles = [plant.GetFrameByName(info.sole_frame_names[s], model_instance) for s in SIDES]
     p_pelvis_soles = [
-        plant.CalcRelativeTransform(
-            context, pelvis.body_frame(), plant.GetFrameByName(info.sole_frame_names[s], model_instance)
-        ).translation()
-        for s in SIDES
+        plant.CalcRelativeTransform(context, pelvis.body_frame(), sole).translation()
+        for sole in soles
     ]
     plant.SetFreeBodyPose(context, pelvis, RigidTransform(-np.mean(p_pelvis_soles, axis=0)))
     return plant.GetPositions(context)

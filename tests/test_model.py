@@ -159,12 +159,16 @@ def pd_standing_diagram():
     for row, actuator in enumerate(actuators):
         projection[row, actuator.joint().position_start()] = 1.0
         projection[nu + row, nq + actuator.joint().velocity_start()] = 1.0
-    is_leg_or_torso = np.array(["shoulder" not in a.name() and "elbow" not in a.name()
-                                for a in actuators])
-    kp = np.where(is_leg_or_torso, 2000.0, 300.0)
-    kd = np.where(is_leg_or_torso, 40.0, 10.0)
+    is_arm = np.array([a.name().endswith(("shoulder_pitch", "shoulder_roll", "elbow"))
+                       for a in actuators])
+    # Legs/torso: kp well above m g h; kd = 200 damps the ~1 Hz sagittal sway that the initial
+    # settling into contact excites (kd = 40 still sways at 1.5 s). Explicit PD stays stable at
+    # 1 ms because the reflected rotor inertia (0.1-0.3 kg m^2) bounds kd dt / I below 2.
+    kp = np.where(is_arm, 300.0, 2000.0)
+    kd = np.where(is_arm, 10.0, 200.0)
     pid = builder.AddSystem(PidController(projection, kp, np.zeros(nu), kd))
-    desired = builder.AddSystem(ConstantVectorSource(np.r_[projection[:nu, :nq] @ q0, np.zeros(nu)]))
+    q_desired = projection[:nu, :nq] @ q0
+    desired = builder.AddSystem(ConstantVectorSource(np.r_[q_desired, np.zeros(nu)]))
     builder.Connect(plant.get_state_output_port(), pid.get_input_port_estimated_state())
     builder.Connect(desired.get_output_port(), pid.get_input_port_desired_state())
     builder.Connect(pid.get_output_port_control(), plant.get_actuation_input_port(instance))

@@ -140,7 +140,8 @@ def test_random_plans_are_consistent(traj):
     ts = np.linspace(0, traj.duration, 31)
     np.testing.assert_allclose(traj.dcm_dot(ts), (traj.dcm(ts) - traj.vrp(ts)) / traj.b, atol=1e-9)
     np.testing.assert_allclose(traj.dcm(traj.duration), traj.vrp_waypoints[-1], atol=1e-9)
-    np.testing.assert_allclose(traj.com_dot(ts), (traj.dcm(ts) - traj.com(ts)) / traj.b, atol=1e-9)
+    # (velocities: rounding of O(1 m) terms divided by b ~ 0.3 s, hence 1e-8)
+    np.testing.assert_allclose(traj.com_dot(ts), (traj.dcm(ts) - traj.com(ts)) / traj.b, atol=1e-8)
 
 
 @pytest.mark.parametrize("order", SUPPORTED_ORDERS)

@@ -17,7 +17,9 @@ coefficient arrays in increasing powers of ``t`` (``c[0] + c[1] t + ...``).
 
 from __future__ import annotations
 
+import functools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -47,36 +49,96 @@ def check_time_constant(b) -> float:
     return b
 
 
-def interpolation_coefficients(order: int, duration: float) -> np.ndarray:
-    """Coefficients of ``f(t)`` (Table I) in local time ``t`` for a phase of ``duration``."""
-    coeffs_in_s = _TABLE_I_IN_S[check_order(order)]
-    return coeffs_in_s / duration ** np.arange(coeffs_in_s.size)
+# The polynomials PhasePolynomials stacks, in this order.
+POLYNOMIALS = ("f", "f_dot", "f_ddot", "sigma", "sigma_dot", "rho", "rho_dot")
+
+
+class PhasePolynomials(NamedTuple):
+    """Table I polynomials of every phase, as coefficient rows (n_phi, order + 1) in local time.
+
+    ``f``: the interpolation function of (5); ``sigma = sum_j b^j f^(j)``, (8): the particular DCM
+    solution; ``rho = sum_(j even) b^j f^(j)``: the particular CoM solution of
+    ``xdot = -(x - xi)/b`` for the polynomial part of the DCM (beyond the paper; since
+    ``rho = sum_i (-b)^i sigma^(i)`` and the alternating signs cancel the odd terms); and the
+    time derivatives ``f_dot, f_ddot, sigma_dot, rho_dot``. ``polynomials`` stacks them in the
+    order of ``POLYNOMIALS``: shape (7, n_phi, order + 1).
+    ``alpha0, beta0, gamma0``: the weights of (10) at ``t = 0``, i.e. of (15); ``sigma_end = sigma(T)``.
+    """
+
+    polynomials: np.ndarray
+    sigma_end: np.ndarray
+    alpha0: np.ndarray
+    beta0: np.ndarray
+    gamma0: np.ndarray
+    b: float
+    order: int
+
+    def __getattr__(self, name):
+        if name in POLYNOMIALS:
+            return self.polynomials[POLYNOMIALS.index(name)]
+        raise AttributeError(name)
 
 
 def derivative(coeffs: np.ndarray) -> np.ndarray:
-    """Coefficients of the time derivative of a polynomial (same convention)."""
-    if coeffs.size == 1:
-        return np.zeros(1)
-    return coeffs[1:] * np.arange(1, coeffs.size)
+    """Coefficients of the time derivative of polynomials (along the last axis, same convention)."""
+    coeffs = np.asarray(coeffs, dtype=float)
+    if coeffs.shape[-1] == 1:
+        return np.zeros_like(coeffs)
+    return coeffs[..., 1:] * np.arange(1, coeffs.shape[-1])
 
 
-def weighted_derivative_sum(coeffs: np.ndarray, weight: float) -> np.ndarray:
-    """Coefficients of ``sum_j weight^j p^(j)(t)`` for the polynomial ``p`` given by ``coeffs``.
+@functools.lru_cache(maxsize=None)
+def _order_constants(order: int):
+    """For Table I's ``f`` of this order: the s-derivative rows ``F^(j)``, j = 0 .. order, the
+    exponents ``0 .. order`` and the mask of even ``j`` (all fixed per order, so computed once)."""
+    rows, d = [], _TABLE_I_IN_S[order]
+    for _ in range(order + 1):
+        rows.append(np.pad(d, (0, _TABLE_I_IN_S[order].size - d.size)))
+        d = derivative(d)
+    powers = np.arange(order + 1)
+    # Each polynomial of POLYNOMIALS is sum_j w_j b^-k (b/T)^j F^(j)(s), for these weights w (rows)
+    # and k (the time derivative's order, since d/dt = T^-1 d/ds): f = F^(0); f_dot = F^(1)/T;
+    # sigma_dot = (sigma - f)/b and rho_dot = (sigma - rho)/b (differentiating the sums shifts j).
+    j = powers
+    weights = np.array(
+        [j == 0, j == 1, j == 2, j >= 0, j >= 1, j % 2 == 0, j % 2 == 1], dtype=float
+    )
+    k = np.array([0, 1, 2, 0, 1, 0, 1])
+    return np.array(rows), powers, weights[:, None, :], k
 
-    With ``weight = b`` this is ``sigma`` of eq. (8), the particular DCM solution of (6) for a
-    polynomial VRP; with ``weight = -b`` it is the particular CoM solution of ``xdot = -(x - xi)/b``.
+
+def phase_polynomials(order: int, durations, b: float) -> PhasePolynomials:
+    """Table I polynomials and the weights of (15) for phases of the given ``durations``.
+
+    Vectorised over phases: with ``s = t/T``, ``d^j f / dt^j = T^-j d^j F / ds^j``, so
+    ``sigma = sum_j (b/T)^j F^(j)(s)``: one small matrix product for all phases.
     """
-    total = np.zeros(coeffs.size)
-    term, scale = coeffs.copy(), 1.0
-    while np.any(term):
-        total[: term.size] += scale * term
-        term, scale = derivative(term), scale * weight
-    return total
+    order, b = check_order(order), check_time_constant(b)
+    T = np.asarray(durations, dtype=float).reshape(-1, 1)
+    derivatives, powers, weights, k = _order_constants(order)
+    in_s = (weights * (b / T) ** powers) @ derivatives  # (7, n_phi, order + 1)
+    in_s /= (b ** k)[:, None, None]
+    sigma_start, sigma_end = in_s[3, :, 0], in_s[3].sum(axis=1)  # s = 0 and s = 1
+    gamma0 = np.exp(-T[:, 0] / b)
+    return PhasePolynomials(
+        polynomials=in_s * T**-powers,  # s^k = t^k / T^k
+        sigma_end=sigma_end,
+        alpha0=1.0 - sigma_start - gamma0 * (1.0 - sigma_end),
+        beta0=sigma_start - gamma0 * sigma_end,
+        gamma0=gamma0,
+        b=b,
+        order=order,
+    )
+
+
+def interpolation_coefficients(order: int, duration: float) -> np.ndarray:
+    """Coefficients of ``f(t)`` (Table I) in local time ``t`` for a phase of ``duration``."""
+    return phase_polynomials(order, [duration], 1.0).f[0]
 
 
 def sigma_coefficients(order: int, duration: float, b: float) -> np.ndarray:
     """Coefficients of ``sigma(t) = sum_j b^j f^(j)(t)`` (eq. (8), below (7))."""
-    return weighted_derivative_sum(interpolation_coefficients(order, duration), b)
+    return phase_polynomials(order, [duration], b).sigma[0]
 
 
 def polyval(coeffs, t):

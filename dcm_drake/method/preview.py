@@ -23,14 +23,9 @@ import math
 import numpy as np
 
 from dcm_drake.method.interpolation import (
-    check_order,
-    check_time_constant,
-    derivative,
-    interpolation_coefficients,
-    phase_weights,
+    PhasePolynomials,
+    phase_polynomials,
     polyval,
-    sigma_coefficients,
-    weighted_derivative_sum,
 )
 
 _I3 = np.eye(3)
@@ -46,7 +41,7 @@ def check_waypoints_and_durations(vrp_waypoints, durations) -> tuple[np.ndarray,
         raise ValueError(
             f"an empty plan: vrp_waypoints needs at least 2 waypoints, got {waypoints.shape[0]}"
         )
-    if not np.all(np.isfinite(waypoints)):
+    if not np.isfinite(waypoints).all():
         bad = np.argwhere(~np.isfinite(waypoints))[0]
         raise ValueError(f"vrp_waypoints must be finite; waypoint {bad[0]} is {waypoints[bad[0]]}")
     if durations.shape != (waypoints.shape[0] - 1,):
@@ -54,7 +49,7 @@ def check_waypoints_and_durations(vrp_waypoints, durations) -> tuple[np.ndarray,
             f"durations must have shape (n_wp - 1,) = ({waypoints.shape[0] - 1},) for "
             f"{waypoints.shape[0]} waypoints, got {durations.shape}"
         )
-    if not np.all(np.isfinite(durations) & (durations > 0.0)):
+    if not (np.isfinite(durations) & (durations > 0.0)).all():
         bad = int(np.argmax(~(np.isfinite(durations) & (durations > 0.0))))
         raise ValueError(f"durations must be finite and positive; phase {bad} lasts {durations[bad]}")
     return waypoints, durations
@@ -64,23 +59,52 @@ def boundary_dcm_maps(durations, b, order) -> tuple[np.ndarray, np.ndarray]:
     """Scalar (n_phi, n_wp) maps from the waypoints to the phase start and end DCMs.
 
     Every 3x3 block of ``A_xi0`` (20) and ``A_xiT`` (21) is a multiple of the identity, so
-    ``A_xi0 = kron(start, I3)`` and ``A_xiT = kron(end, I3)``. They depend on the timing only.
-    Built by the backward iteration (15), (17), (18) on the rows: O(n_phi * n_wp).
+    ``A_xi0 = kron(start, I3)`` and ``A_xiT = kron(end, I3)``; they depend on the timing only.
     """
     durations = np.asarray(durations, dtype=float)
-    b, order = check_time_constant(b), check_order(order)
+    poly = phase_polynomials(order, durations, b)
     n_phi = durations.size
-    start, end = np.zeros((n_phi, n_phi + 1)), np.zeros((n_phi, n_phi + 1))
-    nxt = np.zeros(n_phi + 1)
-    nxt[-1] = 1.0  # terminal constraint (17): xi_T,n_phi = v_wp,n_wp
-    for phi in range(n_phi - 1, -1, -1):
-        end[phi] = nxt  # backward iteration (18): xi_T,phi = xi_0,phi+1
-        alpha0, beta0, gamma0 = phase_weights(0.0, durations[phi], b, order)
-        start[phi] = gamma0 * end[phi]  # (15): gamma_phi(0) xi_T,phi ...
-        start[phi, phi] += alpha0  # ... + alpha_phi(0) v_wp,phi
-        start[phi, phi + 1] += beta0  # ... + beta_phi(0) v_wp,phi+1
-        nxt = start[phi]
+    start = dcm_start_rows(poly, np.concatenate(([0.0], np.cumsum(durations))), b, n_phi)
+    end = np.vstack([start[1:], np.eye(1, n_phi + 1, n_phi)])  # (18), and (17) for the last phase
     return start, end
+
+
+def backward_iteration(poly: PhasePolynomials, waypoints: np.ndarray, first_phase: int = 0) -> np.ndarray:
+    """Phase start DCMs ``xi_0,phi`` for phases ``first_phase .. n_phi``, by the O(n_phi) recursion.
+
+    Terminal constraint (17) ``xi_T,n_phi = v_wp,n_wp``; backward iteration (18)
+    ``xi_T,phi = xi_0,phi+1``; (10) at ``t = 0`` (15): ``xi_0,phi = a_phi + gamma0_phi xi_T,phi``
+    with ``a_phi = alpha0_phi v_wp,phi + beta0_phi v_wp,phi+1``. Returns (n_phi - first_phase, 3).
+    """
+    lo = first_phase
+    if lo >= waypoints.shape[0] - 1:
+        return np.empty((0, 3))
+    a = (poly.alpha0[lo:, None] * waypoints[lo:-1] + poly.beta0[lo:, None] * waypoints[lo + 1 :]).tolist()
+    gamma0 = poly.gamma0[lo:].tolist()
+    x, y, z = waypoints[-1].tolist()
+    xi_start = [None] * len(a)
+    for phi in range(len(a) - 1, -1, -1):  # Python floats: ~0.3 us a phase, no numpy call overhead
+        (ax, ay, az), g = a[phi], gamma0[phi]
+        x, y, z = ax + g * x, ay + g * y, az + g * z
+        xi_start[phi] = (x, y, z)
+    return np.array(xi_start)
+
+
+def dcm_start_rows(poly, phase_starts, b, n_rows) -> np.ndarray:
+    """The first ``n_rows`` rows of the scalar start map (see :func:`boundary_dcm_maps`).
+
+    Unrolling the backward iteration (15), (17), (18), the products of ``gamma0 = e^(-T/b)``
+    telescope: ``xi_0,phi = sum_(k >= phi) e^(-(t_k - t_phi)/b) (alpha0_k v_k + beta0_k v_k+1)
+    + e^(-(t_end - t_phi)/b) v_n_wp``. One row costs O(n_phi); design choice D2 needs only the first.
+    """
+    n_phi = phase_starts.size - 1
+    lag = phase_starts[None, :] - phase_starts[:n_rows, None]  # t_k - t_phi, (n_rows, n_phi + 1)
+    decay = np.exp(-np.maximum(lag, 0.0) / b) * (lag >= 0.0)  # lag <= 0 is exact 0 for k < phi
+    rows = np.zeros((n_rows, n_phi + 1))
+    rows[:, :-1] = decay[:, :-1] * poly.alpha0  # alpha0_k v_k
+    rows[:, 1:] += decay[:, :-1] * poly.beta0  # beta0_k v_k+1
+    rows[:, -1] += decay[:, -1]  # terminal constraint (17)
+    return rows
 
 
 def _elementwise(method):
@@ -109,52 +133,46 @@ class DcmTrajectory:
     """
 
     def __init__(self, vrp_waypoints, durations, b, order=5):
-        self._waypoints, self._durations = check_waypoints_and_durations(vrp_waypoints, durations)
-        self.b = check_time_constant(b)
-        self.order = check_order(order)
+        waypoints, durations = check_waypoints_and_durations(vrp_waypoints, durations)
+        self._setup(waypoints, durations, phase_polynomials(order, durations, b))
+
+    @classmethod
+    def from_checked(cls, vrp_waypoints, durations, poly: PhasePolynomials, dcm_phase_start=None) -> "DcmTrajectory":
+        """Like the constructor, for inputs already validated by :func:`check_waypoints_and_durations`,
+        the timing's already computed ``phase_polynomials`` and, if known, the phase start DCMs of
+        the :func:`backward_iteration` (the planning layer's fast path)."""
+        trajectory = cls.__new__(cls)
+        trajectory._setup(vrp_waypoints, durations, poly, dcm_phase_start)
+        return trajectory
+
+    def _setup(self, waypoints, durations, poly, dcm_phase_start=None):
+        self._waypoints, self._durations = waypoints, durations
+        self.b, self.order = poly.b, poly.order
         self.n_waypoints = self._waypoints.shape[0]
         self.n_phases = self.n_waypoints - 1
         self._starts = np.concatenate(([0.0], np.cumsum(self._durations)))
         self.duration = float(self._starts[-1])
         self._start_list = self._starts[:-1].tolist()
-        self._build_phases()
+        self._build_phases(poly, dcm_phase_start)
         self._com_cache: tuple[bytes, np.ndarray] | None = None
 
     # ----------------------------------------------------------------------------- construction
-    def _build_phases(self):
-        """Per-phase polynomial coefficients and the backward iteration (15), (17), (18)."""
-        b, wp, T = self.b, self._waypoints, self._durations
+    def _build_phases(self, poly, dcm_phase_start):
+        """Per-phase polynomial coefficients and the O(n_phi) backward iteration (15), (17), (18)."""
+        wp = self._waypoints
         self._v0, self._dv = wp[:-1], wp[1:] - wp[:-1]
-        self._f, self._f_dot, self._f_ddot, self._sigma, self._sigma_dot = [], [], [], [], []
-        self._rho, self._rho_dot = [], []
-        sigma_end = np.empty(self.n_phases)
-        for phi, duration in enumerate(T):
-            f = interpolation_coefficients(self.order, duration)
-            sig = sigma_coefficients(self.order, duration, b)
-            # The CoM's particular solution for the polynomial part of the DCM: sum_j (-b)^j sigma^(j).
-            rho = weighted_derivative_sum(sig, -b)
-            self._f.append(f.tolist())
-            self._f_dot.append(derivative(f).tolist())
-            self._f_ddot.append(derivative(derivative(f)).tolist())
-            self._sigma.append(sig.tolist())
-            self._sigma_dot.append(derivative(sig).tolist())
-            self._rho.append(rho.tolist())
-            self._rho_dot.append(derivative(rho).tolist())
-            sigma_end[phi] = polyval(sig, duration)
-        self._sigma_end = sigma_end
-        self._decay = np.exp(-T / b)  # e^(-T/b) = gamma_phi(0)
-        # Backward iteration: xi_T,n_phi = v_wp,n_wp (17), xi_T,phi = xi_0,phi+1 (18); (10) at t=0 (15).
-        xi_end = np.empty((self.n_phases, 3))
-        xi_start = np.empty((self.n_phases, 3))
-        nxt = wp[-1]
-        for phi in range(self.n_phases - 1, -1, -1):
-            xi_end[phi] = nxt
-            nxt = xi_start[phi] = self._dcm_local(phi, 0.0, xi_end)
-        self.dcm_phase_start, self.dcm_phase_end = xi_start, xi_end
-        # xi(t) = v0 + sigma(t) dv + e^((t-T)/b) c, c = xiT - v0 - sigma_T dv: the homogeneous part.
-        self._c = xi_end - self._v0 - sigma_end[:, None] * self._dv
-        for name in ("dcm_phase_start", "dcm_phase_end", "_c"):
-            getattr(self, name).setflags(write=False)
+        # Coefficient lists for Horner's rule on Python floats: the fast path of one-time evaluation.
+        (self._f, self._f_dot, self._f_ddot, self._sigma, self._sigma_dot, self._rho, self._rho_dot) = (
+            poly.polynomials.tolist()
+        )
+        self._sigma_end, self._decay = poly.sigma_end, poly.gamma0  # gamma_phi(0) = e^(-T/b)
+        self.dcm_phase_start = backward_iteration(poly, wp) if dcm_phase_start is None else dcm_phase_start
+        self.dcm_phase_end = np.empty_like(self.dcm_phase_start)
+        self.dcm_phase_end[:-1], self.dcm_phase_end[-1] = self.dcm_phase_start[1:], wp[-1]  # (18), (17)
+        # xi(t) = v0 + sigma(t) dv + e^((t-T)/b) c, c = xi_T - v0 - sigma_T dv: the homogeneous part.
+        self._c = self.dcm_phase_end - self._v0 - self._sigma_end[:, None] * self._dv
+        for array in (self.dcm_phase_start, self.dcm_phase_end, self._c):
+            array.setflags(write=False)
 
     def _weights(self, phi, t) -> tuple[float, float, float]:
         """``(alpha, beta, gamma)`` of (10) for phase ``phi`` at local time ``t``."""
@@ -163,10 +181,6 @@ class DcmTrajectory:
         alpha = 1.0 - sigma_t - gamma * (1.0 - self._sigma_end[phi])
         beta = sigma_t - gamma * self._sigma_end[phi]
         return alpha, beta, gamma
-
-    def _dcm_local(self, phi, t, xi_end):
-        alpha, beta, gamma = self._weights(phi, t)
-        return alpha * self._v0[phi] + beta * (self._v0[phi] + self._dv[phi]) + gamma * xi_end[phi]
 
     # ----------------------------------------------------------------------------- plan data
     @property

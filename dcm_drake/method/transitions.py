@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from dcm_drake.method.preview import boundary_dcm_maps, check_waypoints_and_durations
+from dcm_drake.method.interpolation import phase_polynomials
+from dcm_drake.method.preview import backward_iteration, boundary_dcm_maps, check_waypoints_and_durations
 
 _I3 = np.eye(3)
 
@@ -35,7 +36,7 @@ def waypoint_boundary_matrix(durations, b, order=5) -> np.ndarray:
     return np.kron(_scalar_boundary_matrix(durations, b, order), _I3)
 
 
-def solve_boundary_waypoints(v_stand_ini, free_waypoints, v_stand_end, durations, b, order=5) -> np.ndarray:
+def solve_boundary_waypoints(v_stand_ini, free_waypoints, v_stand_end, durations, b, order=5, poly=None):
     """VRP waypoints (n_wp, 3) obeying D1-D3 for given free waypoints ``v_wp,uc``, eq. (26).
 
     Args:
@@ -44,12 +45,34 @@ def solve_boundary_waypoints(v_stand_ini, free_waypoints, v_stand_end, durations
         v_stand_end: final standing VRP (3,) [m].
         durations: (n_uc + 2,) phase durations [s].
         b: DCM time constant [s]; order: Table I order.
+        poly: the timing's :func:`phase_polynomials`, if already computed.
 
     Returns:
         ``v_wp`` with ``v_wp[0] = v_stand_ini``, ``v_wp[1]`` solved so the DCM starts at rest on
         ``v_stand_ini``, ``v_wp[2:-1] = free_waypoints``, ``v_wp[-1] = v_stand_end``.
     """
     free = np.asarray(free_waypoints, dtype=float).reshape(-1, 3)
-    rhs = np.vstack([v_stand_ini, v_stand_ini, free, v_stand_end])  # b_wp, one row per waypoint
-    check_waypoints_and_durations(rhs, durations)
-    return np.linalg.solve(_scalar_boundary_matrix(durations, b, order), rhs)
+    v_wp, durations = check_waypoints_and_durations(np.vstack([v_stand_ini, v_stand_ini, free, v_stand_end]), durations)
+    if durations.size < 2:
+        raise ValueError(f"D1-D3 need at least 3 waypoints (2 phases), got {durations.size + 1} waypoints")
+    return solve_d2_waypoint(v_wp, poly or phase_polynomials(order, durations, b))[0]
+
+
+def solve_d2_waypoint(v_wp: np.ndarray, poly) -> tuple[np.ndarray, np.ndarray]:
+    """Sets ``v_wp[1]`` in place so that D2 holds: the DCM starts at rest on ``v_wp[0]``.
+
+    ``v_wp`` (n_wp >= 3, 3) must be valid; ``poly`` its timing's polynomials. Returns ``v_wp`` and
+    the phase start DCMs (n_phi, 3) of the backward iteration, which the solve runs anyway.
+    """
+    # B_wp is the identity but for its second block row, so (26) reduces to solving that row, D2:
+    # xi_0,1 = v_wp,1. Waypoint 2 enters only phases 1 and 2, so with xi_0,3 from the backward
+    # iteration of the later phases, (15) for phases 2 and 1 gives
+    #   xi_0,1 = alpha0_1 v_1 + beta0_1 v_2 + gamma0_1 (alpha0_2 v_2 + beta0_2 v_3 + gamma0_2 xi_0,3).
+    (a1, a2), (b1, b2), (g1, g2) = poly.alpha0[:2], poly.beta0[:2], poly.gamma0[:2]
+    xi_start = np.empty((v_wp.shape[0] - 1, 3))
+    xi_start[2:] = backward_iteration(poly, v_wp, first_phase=2)
+    xi_0_3 = xi_start[2] if v_wp.shape[0] > 3 else v_wp[-1]
+    v_wp[1] = ((1.0 - a1) * v_wp[0] - g1 * (b2 * v_wp[2] + g2 * xi_0_3)) / (b1 + g1 * a2)
+    xi_start[1] = a2 * v_wp[1] + b2 * v_wp[2] + g2 * xi_0_3
+    xi_start[0] = v_wp[0]  # D2, now exact up to rounding
+    return v_wp, xi_start

@@ -22,11 +22,13 @@ import bisect
 import dataclasses
 import functools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
+from dcm_drake.method.interpolation import phase_polynomials
 from dcm_drake.method.preview import DcmTrajectory
-from dcm_drake.method.transitions import solve_boundary_waypoints
+from dcm_drake.method.transitions import solve_d2_waypoint
 
 GRAVITY = 9.81
 SIDES = ("left", "right")
@@ -78,6 +80,11 @@ class Footstep:
         object.__setattr__(self, "position", position)
         object.__setattr__(self, "yaw", _check_finite("footstep yaw", self.yaw))
 
+    @functools.cached_property
+    def pose(self) -> tuple[float, float, float, float]:
+        """``(x, y, z, yaw)`` as Python floats."""
+        return (*self.position.tolist(), self.yaw)
+
     def to_world(self, offset_in_sole) -> np.ndarray:
         """A point given in this sole's frame, in world coordinates."""
         return self.position + _rotation_z(self.yaw) @ np.asarray(offset_in_sole, dtype=float)
@@ -106,8 +113,12 @@ class GaitTiming:
     final_transfer_s: float = 1.0
 
     def __post_init__(self):
-        for field in dataclasses.fields(self):
-            _check_positive(f"GaitTiming.{field.name}", getattr(self, field.name))
+        self.validate()
+
+    def validate(self) -> None:
+        """Raises ValueError unless every duration is finite and positive (fields may be edited)."""
+        for name in ("single_support_s", "double_support_s", "initial_transfer_s", "final_transfer_s"):
+            _check_positive(f"GaitTiming.{name}", getattr(self, name))
 
 
 @dataclasses.dataclass
@@ -123,6 +134,21 @@ class FootstepLimits:
     max_width_m: float = 0.50
     max_turn_rad: float = 0.8
     max_rise_m: float = 0.25
+
+    def check_all(self, steps, stances) -> None:
+        """Checks every step against its stance foot; raises on the first one out of reach."""
+        for index, (step, stance) in enumerate(zip(steps, stances)):
+            (x, y, z, yaw), (sx, sy, sz, syaw) = step.pose, stance.pose
+            c, s = math.cos(syaw), math.sin(syaw)
+            forward, lateral = c * (x - sx) + s * (y - sy), -s * (x - sx) + c * (y - sy)
+            width = lateral if step.side == "left" else -lateral
+            if not (
+                -self.max_backward_m <= forward <= self.max_forward_m
+                and self.min_width_m <= width <= self.max_width_m
+                and abs(math.remainder(yaw - syaw, math.tau)) <= self.max_turn_rad
+                and abs(z - sz) <= self.max_rise_m
+            ):
+                self.check(step, stance, index)
 
     def check(self, step: Footstep, stance: Footstep, index: int) -> None:
         """Raises ValueError naming footstep ``index`` and the limit it breaks."""
@@ -145,8 +171,7 @@ class FootstepLimits:
             raise ValueError(f"footstep {index} ({step.side}) is unreachable from the stance foot: " + "; ".join(problems))
 
 
-@dataclasses.dataclass(frozen=True)
-class ContactPhase:
+class ContactPhase(NamedTuple):
     """One interval of the contact schedule.
 
     ``support`` is 'double', 'left' or 'right' (the stance foot). In single support, ``swing_side``
@@ -242,6 +267,7 @@ def plan_from_footsteps(
         limits: :class:`FootstepLimits` every step is checked against (None: no check).
     """
     timing = timing or GaitTiming()
+    timing.validate()
     footsteps = tuple(footsteps)
     if not footsteps:
         raise ValueError("an empty plan: footsteps must hold at least one footstep")
@@ -250,41 +276,55 @@ def plan_from_footsteps(
     dz_vrp = _check_positive("dz_vrp", dz_vrp)
     ss_vrp_travel = _check_finite("ss_vrp_travel", ss_vrp_travel)
     b = math.sqrt(dz_vrp / _check_positive("gravity", gravity))
+
+    for index in range(1, len(footsteps)):
+        if footsteps[index].side == footsteps[index - 1].side:
+            raise ValueError(f"footstep {index}: sides must alternate, two '{footsteps[index].side}' steps in a row")
+    initial_feet = {"left": initial_left, "right": initial_right}
+    # Sides alternate, so the stance foot of step k is step k-1 (the first: the other initial foot).
+    stances = (initial_feet[_other(footsteps[0].side)], *footsteps[:-1])
+    if limits is not None:
+        limits.check_all(footsteps, stances)
+
+    poses = np.array([stance.pose for stance in stances])
+    heading = np.zeros((len(stances), 3))
+    heading[:, 0], heading[:, 1] = np.cos(poses[:, 3]), np.sin(poses[:, 3])
+    ss_from = poses[:, :3] - 0.5 * ss_vrp_travel * heading + [0.0, 0.0, dz_vrp]
+    free_waypoints = np.empty((2 * len(footsteps), 3))
+    free_waypoints[0::2], free_waypoints[1::2] = ss_from, ss_from + ss_vrp_travel * heading
+    n = len(footsteps)
+    durations = np.empty(2 * n + 2)
+    durations[:2] = 0.5 * timing.initial_transfer_s  # init-a, init-b
+    durations[2:-1:2] = timing.single_support_s
+    durations[3:-1:2] = timing.double_support_s
+    durations[-1] = timing.final_transfer_s
+
+    final_feet = dict(initial_feet)
+    final_feet.update({step.side: step for step in footsteps[-2:]})
     lift = np.array([0.0, 0.0, dz_vrp])
-
-    feet = {"left": initial_left, "right": initial_right}
-    initial_feet = dict(feet)
-    free_waypoints, durations = [], [0.5 * timing.initial_transfer_s] * 2
-    schedule = [ContactPhase(0.0, timing.initial_transfer_s, "double")]
-    previous_swing = None
-    for index, step in enumerate(footsteps):
-        if step.side == previous_swing:
-            raise ValueError(f"footstep {index}: sides must alternate, two '{step.side}' steps in a row")
-        stance = feet[_other(step.side)]
-        if limits is not None:
-            limits.check(step, stance, index)
-        free_waypoints += [
-            stance.to_world([-0.5 * ss_vrp_travel, 0.0, 0.0]) + lift,
-            stance.to_world([0.5 * ss_vrp_travel, 0.0, 0.0]) + lift,
-        ]
-        t0 = schedule[-1].end_s
-        schedule.append(
-            ContactPhase(t0, t0 + timing.single_support_s, stance.side, step.side, feet[step.side], step)
-        )
-        durations.append(timing.single_support_s)
-        if index < len(footsteps) - 1:
-            durations.append(timing.double_support_s)
-            schedule.append(ContactPhase(schedule[-1].end_s, schedule[-1].end_s + timing.double_support_s, "double"))
-        feet[step.side] = step
-        previous_swing = step.side
-    durations.append(timing.final_transfer_s)
-    schedule.append(ContactPhase(schedule[-1].end_s, schedule[-1].end_s + timing.final_transfer_s, "double"))
-
     v_ini = 0.5 * (initial_left.position + initial_right.position) + lift
-    v_end = 0.5 * (feet["left"].position + feet["right"].position) + lift
-    waypoints = solve_boundary_waypoints(v_ini, free_waypoints, v_end, durations, b, order)
-    trajectory = DcmTrajectory(waypoints, durations, b, order)
-    return WalkingPlan(trajectory, footsteps, initial_feet, dict(feet), tuple(schedule), timing, dz_vrp)
+    v_end = 0.5 * (final_feet["left"].position + final_feet["right"].position) + lift
+    # Every input was checked above or when its Footstep / GaitTiming was made: skip re-checking.
+    poly = phase_polynomials(order, durations, b)
+    waypoints = np.empty((durations.size + 1, 3))
+    waypoints[0], waypoints[2:-1], waypoints[-1] = v_ini, free_waypoints, v_end
+    waypoints, dcm_phase_start = solve_d2_waypoint(waypoints, poly)
+    trajectory = DcmTrajectory.from_checked(waypoints, durations, poly, dcm_phase_start)
+    schedule = _contact_schedule(trajectory.phase_start_times, footsteps, stances, initial_feet)
+    return WalkingPlan(trajectory, footsteps, initial_feet, final_feet, schedule, timing, dz_vrp)
+
+
+def _contact_schedule(phase_starts, footsteps, stances, initial_feet) -> tuple[ContactPhase, ...]:
+    """Double support for the initial transfer, then single support k, double support k, ... final."""
+    t = phase_starts.tolist()
+    schedule = [ContactPhase(0.0, t[2], "double")]
+    swing_from = {**initial_feet}
+    for k, (step, stance) in enumerate(zip(footsteps, stances)):
+        i = 2 + 2 * k  # trajectory phase index of single support k
+        schedule.append(ContactPhase(t[i], t[i + 1], stance.side, step.side, swing_from[step.side], step))
+        schedule.append(ContactPhase(t[i + 1], t[i + 2] if k < len(footsteps) - 1 else t[-1], "double"))
+        swing_from[step.side] = step
+    return tuple(schedule)
 
 
 def plan_walk(

@@ -79,5 +79,7 @@ class DcmPlanner(LeafSystem):
         }
 
     def _update(self, context, discrete_state):
-        for name, value in self.sample(context.get_time() + self._period).items():
+        # On the tick grid, so phase switches do not depend on how the clock's rounding accumulated.
+        next_tick = (round(context.get_time() / self._period) + 1) * self._period
+        for name, value in self.sample(next_tick).items():
             discrete_state.get_mutable_vector(self._state_index[name]).SetFromVector(value)

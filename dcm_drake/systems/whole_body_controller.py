@@ -1,0 +1,359 @@
+"""``WholeBodyController``: the 1 kHz whole-body inverse-dynamics QP that turns the DCM controller's
+VRP command into joint torques (Englsberger et al. IROS 2017, Sec. II: the desired CoM force
+``F = (m / b^2)(x - v)`` is distributed over the contacts by a QP).
+
+Each tick it reads the plant state, queries the model on its own plant context (mass matrix, bias,
+gravity, contact-point and sole Jacobians, bias accelerations), assembles the QP of
+:mod:`dcm_drake.control.qp` and solves it with DAQP (warm-started from the previous active set).
+The torques are held in discrete state, i.e. they reach the plant one tick after the state they
+were computed from.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from dcm_drake.control.qp import WholeBodyQp, orientation_pd, rpy_to_rotation
+from dcm_drake.robot import HUMANOID, SIDES, HumanoidInfo
+
+_G = 9.81
+
+
+@dataclass
+class WholeBodyControllerParams:
+    """Gains and weights of :class:`WholeBodyController` (YAML-loadable: floats and ints only).
+
+    Weights multiply squared errors: force errors in N, accelerations in m/s^2 or rad/s^2. Only
+    their ratios matter; the force-sum task dominates so the CoM follows the DCM law first.
+    """
+
+    #: DCM time constant b = sqrt(z_com / g) [s]. MUST equal the b of the DCM law feeding
+    #: ``vrp_cmd``: the desired CoM force is (m / b^2)(x - vrp_cmd).
+    b: float = math.sqrt(0.94 / _G)
+    #: Friction coefficient of the QP's linearised pyramid [-]. Below the simulated 1.0 so the
+    #: commanded forces keep a margin against slipping; smaller = less tangential force allowed.
+    friction_coefficient: float = 0.7
+    #: Minimum normal force at each contact point of a stance foot [N]. Keeps every corner loaded
+    #: (CoP strictly inside the sole, no tipping about an edge); larger = less CoP range.
+    min_normal_force: float = 5.0
+    #: Weight of the contact-force-sum task [1/N^2]: how strictly the total contact force follows
+    #: the DCM law's demand.
+    force_sum_weight: float = 1.0
+    #: Pelvis orientation PD towards ``torso_rpy_ref``: stiffness [1/s^2], damping [1/s], weight.
+    #: Stiffer = the upper body stays upright against pushes, at the cost of CoP authority.
+    pelvis_kp: float = 100.0
+    pelvis_kd: float = 20.0
+    pelvis_weight: float = 10.0
+    #: Torso (above the torso_yaw joint) orientation PD towards ``torso_rpy_ref``.
+    torso_kp: float = 100.0
+    torso_kd: float = 20.0
+    torso_weight: float = 10.0
+    #: Swinging-foot PD + feed-forward on the sole frame: position stiffness [1/s^2] and damping
+    #: [1/s], orientation (level sole, reference yaw) stiffness and damping, task weight.
+    swing_kp: float = 400.0
+    swing_kd: float = 40.0
+    swing_rot_kp: float = 400.0
+    swing_rot_kd: float = 40.0
+    swing_weight: float = 10.0
+    #: Stance-foot no-slip: the sole's spatial acceleration is constrained to -stance_kd * its
+    #: spatial velocity [1/s] (0 = pure rigid contact; > 0 damps residual foot motion).
+    stance_kd: float = 10.0
+    #: Joint posture PD towards ``info.nominal_joint_angles``: [1/s^2], [1/s], weight (low: it only
+    #: fills the null space of the other tasks, e.g. arms, torso yaw, knee bend).
+    posture_kp: float = 50.0
+    posture_kd: float = 14.0
+    posture_weight: float = 0.1
+    #: Regularisation weights on the contact forces [1/N^2] and on vdot: keep the QP strictly
+    #: convex; the force term spreads the load evenly over the points.
+    force_regularization: float = 1e-5
+    acceleration_regularization: float = 1e-4
+    #: Fraction of each actuator's URDF effort limit the QP may use [-], in (0, 1].
+    torque_limit_fraction: float = 0.9
+    #: Fallback after a failed solve: the held torques are multiplied by this each failed tick
+    #: [-], in [0, 1] (0 = go limp at once; 1 = hold the last good torques).
+    fallback_decay: float = 0.9
+    #: DAQP iteration limit per solve (reaching it counts as a failure).
+    max_iterations: int = 200
+
+    def validate(self) -> None:
+        """Raises ValueError naming the first bad field."""
+        for name, value in asdict(self).items():
+            if not np.isfinite(value):
+                raise ValueError(f"WholeBodyControllerParams.{name} must be finite, got {value}")
+            if value < 0:
+                raise ValueError(f"WholeBodyControllerParams.{name} must be >= 0, got {value}")
+        for name in ("b", "friction_coefficient", "force_sum_weight", "force_regularization",
+                     "acceleration_regularization", "torque_limit_fraction"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"WholeBodyControllerParams.{name} must be > 0, "
+                                 f"got {getattr(self, name)}")
+        if self.torque_limit_fraction > 1.0:
+            raise ValueError(f"WholeBodyControllerParams.torque_limit_fraction must be <= 1, "
+                             f"got {self.torque_limit_fraction}")
+        if self.fallback_decay > 1.0:
+            raise ValueError(f"WholeBodyControllerParams.fallback_decay must be <= 1, "
+                             f"got {self.fallback_decay}")
+        if int(self.max_iterations) != self.max_iterations or self.max_iterations < 1:
+            raise ValueError(f"WholeBodyControllerParams.max_iterations must be a positive "
+                             f"integer, got {self.max_iterations}")
+
+
+class WholeBodyController(LeafSystem):
+    """Whole-body QP torque controller (periodic discrete update every ``period`` s).
+
+    Args:
+        plant: the finalised MultibodyPlant holding the humanoid (the diagram's own plant is
+            fine: the controller makes its own context for queries).
+        params: gains and weights, see :class:`WholeBodyControllerParams`.
+        info: names and sole geometry of the model.
+        period: update period [s].
+
+    Input ports:
+        ``plant_state`` (nq + nv), ``vrp_cmd`` (3, world, [m]),
+        ``contact_force_offset`` (3, [N], optional: added to the desired contact-force sum),
+        ``contact_state`` (2: [left, right], 1 = in contact, 0 = swinging; > 0.5 counts as contact),
+        ``foot_refs`` (20: per foot, left then right, sole origin [p(3), v(3), a(3), yaw(1)]),
+        ``torso_rpy_ref`` (3, optional, default 0: pelvis and torso roll/pitch/yaw [rad]).
+
+    Output ports (all served from discrete state):
+        ``joint_torques`` (19, actuator order = ``info.actuated_joint_names``) [N m],
+        ``contact_force_cmd`` (3): total contact force of the last good solve (world) [N],
+        ``qp_failures`` (1): number of failed ticks so far.
+
+    Failure (a non-finite input, DAQP not optimal, e.g. infeasible or iteration limit): the held
+    torques are multiplied by ``params.fallback_decay`` (non-finite ones replaced by 0),
+    ``contact_force_cmd`` keeps its value and ``qp_failures`` is incremented. The next tick
+    solves from scratch. Torques are always finite and within the actuators' effort limits.
+
+    The initial torques are computed by an initialisation event from the initial inputs, so the
+    first simulated step is already balanced.
+    """
+
+    def __init__(self, plant, params: WholeBodyControllerParams = WholeBodyControllerParams(),
+                 info: HumanoidInfo = HUMANOID, period: float = 1e-3):
+        super().__init__()
+        if not (np.isfinite(period) and period > 0.0):
+            raise ValueError(f"period must be finite and positive, got {period}")
+        if not plant.is_finalized():
+            raise ValueError("plant must be finalized")
+        params.validate()
+        self._params = params
+        self._plant = plant
+        self._info = info
+        self._period = float(period)
+        nq, nv, nu = plant.num_positions(), plant.num_velocities(), plant.num_actuators()
+        self._nq, self._nv, self._nu = nq, nv, nu
+
+        actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices()]
+        names = tuple(a.name() for a in actuators)
+        if names != tuple(info.actuated_joint_names):
+            raise ValueError(f"plant actuators {names} do not match "
+                             f"info.actuated_joint_names {tuple(info.actuated_joint_names)}")
+        self._ctx = plant.CreateDefaultContext()
+        pelvis = None
+        for body_index in plant.GetFloatingBaseBodies():
+            pelvis = plant.get_body(body_index)
+        if pelvis is None or len(plant.GetFloatingBaseBodies()) != 1:
+            raise ValueError("the plant must have exactly one floating base body")
+        self._pelvis = pelvis
+        fb = np.arange(pelvis.floating_velocities_start_in_v(),
+                       pelvis.floating_velocities_start_in_v() + 6)
+        act_v = np.array([a.joint().velocity_start() for a in actuators])
+        self._tau_limits = np.array([a.effort_limit() for a in actuators])
+        if not np.all(np.isfinite(self._tau_limits) & (self._tau_limits > 0)):
+            raise ValueError(f"actuator effort limits must be finite and positive, "
+                             f"got {self._tau_limits}")
+        # Viscous joint damping the simulator applies (compensated by the torques).
+        self._damping = np.zeros(nv)
+        joints = np.setdiff1d(np.arange(nv), fb)
+        q_index, q_nominal = np.zeros(len(joints), dtype=int), np.zeros(len(joints))
+        v_to_row = {v: r for r, v in enumerate(joints)}
+        for i in plant.GetJointIndices():
+            joint = plant.get_joint(i)
+            if joint.num_velocities() != 1 or joint.velocity_start() in fb:
+                continue
+            if joint.name() not in info.nominal_joint_angles:
+                raise ValueError(f"info.nominal_joint_angles has no angle for joint {joint.name()}")
+            self._damping[joint.velocity_start()] = joint.GetDampingVector(self._ctx)[0]
+            row = v_to_row[joint.velocity_start()]
+            q_index[row] = joint.position_start()
+            q_nominal[row] = info.nominal_joint_angles[joint.name()]
+        self._q_index, self._q_nominal = q_index, q_nominal
+
+        self._world = plant.world_frame()
+        self._foot_frames, self._sole_frames, self._corners = [], [], []
+        for side in SIDES:
+            self._foot_frames.append(plant.GetBodyByName(info.foot_body_names[side]).body_frame())
+            self._sole_frames.append(plant.GetFrameByName(info.sole_frame_names[side]))
+            corners = np.asarray(info.sole_corners[side], dtype=float)
+            if corners.ndim != 2 or corners.shape[1] != 3 or corners.shape[0] < 3:
+                raise ValueError(f"info.sole_corners[{side!r}] must be (k >= 3, 3), "
+                                 f"got shape {corners.shape}")
+            self._corners.append(np.ascontiguousarray(corners.T))
+        self._torso_frame = plant.GetBodyByName("torso").body_frame()
+        self._mass = plant.CalcTotalMass(self._ctx)
+        self._g_vec = np.asarray(plant.gravity_field().gravity_vector(), dtype=float)
+
+        p = params
+        n_task = 3 + 3 + 6 * len(SIDES)
+        self.qp = WholeBodyQp(
+            nv=nv, floating_velocity_indices=fb, actuated_velocity_indices=act_v,
+            points_per_foot=[c.shape[1] for c in self._corners],
+            torque_limits=p.torque_limit_fraction * self._tau_limits,
+            friction_coefficient=p.friction_coefficient, min_normal_force=p.min_normal_force,
+            n_task_rows=n_task, force_sum_weight=p.force_sum_weight,
+            force_regularization=p.force_regularization,
+            acceleration_regularization=p.acceleration_regularization,
+            posture_weights=np.full(len(joints), p.posture_weight),
+            max_iterations=int(p.max_iterations),
+        )
+        nc = self.qp.nc
+        self._Jc = np.zeros((3 * nc, nv))
+        self._foot_J = np.zeros((6 * len(SIDES), nv))
+        self._foot_rhs = np.zeros(6 * len(SIDES))
+        self._task_J = np.zeros((n_task, nv))
+        self._task_rhs = np.zeros(n_task)
+        self._task_w = np.zeros(n_task)
+        self._task_w[0:3] = p.pelvis_weight
+        self._task_w[3:6] = p.torso_weight
+        self._x_cached = np.full(nq + nv, np.nan)
+        self._zero3 = np.zeros(3)
+        #: Last QP result (diagnostics; not part of the Drake state).
+        self.last_result = None
+        #: Set to a list to collect per-tick (queries, assembly, solve) times [s].
+        self.timings = None
+
+        self._state_port = self.DeclareVectorInputPort("plant_state", nq + nv)
+        self._vrp_port = self.DeclareVectorInputPort("vrp_cmd", 3)
+        self._offset_port = self.DeclareVectorInputPort("contact_force_offset", 3)
+        self._contact_port = self.DeclareVectorInputPort("contact_state", 2)
+        self._foot_refs_port = self.DeclareVectorInputPort("foot_refs", 20)
+        self._rpy_port = self.DeclareVectorInputPort("torso_rpy_ref", 3)
+
+        self._tau_index = self.DeclareDiscreteState(BasicVector(np.zeros(nu)))
+        self._force_index = self.DeclareDiscreteState(
+            BasicVector(-self._mass * self._g_vec))
+        self._failures_index = self.DeclareDiscreteState(BasicVector(np.zeros(1)))
+        self.DeclareStateOutputPort("joint_torques", self._tau_index)
+        self.DeclareStateOutputPort("contact_force_cmd", self._force_index)
+        self.DeclareStateOutputPort("qp_failures", self._failures_index)
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+
+    # ----------------------------------------------------------------------------------------
+    @property
+    def params(self) -> WholeBodyControllerParams:
+        return self._params
+
+    @property
+    def mass(self) -> float:
+        return self._mass
+
+    @property
+    def torque_limits(self) -> np.ndarray:
+        """URDF effort limits per actuator [N m] (the QP uses ``torque_limit_fraction`` of them)."""
+        return self._tau_limits.copy()
+
+    def desired_contact_force(self, com, vrp_cmd, offset=None) -> np.ndarray:
+        """F_contact = (m / b^2)(x - vrp_cmd) - m g_vec + offset [N]."""
+        F = self._mass / self._params.b ** 2 * (np.asarray(com) - vrp_cmd) - self._mass * self._g_vec
+        return F if offset is None else F + offset
+
+    def _update(self, context, discrete_state):
+        x = self._state_port.Eval(context)
+        vrp = self._vrp_port.Eval(context)
+        offset = (self._offset_port.Eval(context) if self._offset_port.HasValue(context)
+                  else self._zero3)
+        contact = self._contact_port.Eval(context) > 0.5
+        foot_refs = self._foot_refs_port.Eval(context)
+        rpy = self._rpy_port.Eval(context) if self._rpy_port.HasValue(context) else self._zero3
+
+        result = None
+        if all(np.all(np.isfinite(u)) for u in (x, vrp, offset, foot_refs, rpy,
+                                                  self._contact_port.Eval(context))):
+            result = self.solve_qp(x, vrp, offset, contact, foot_refs, rpy)
+        self.last_result = result
+        if result is not None and result.success and np.all(np.isfinite(result.tau)):
+            tau = np.clip(result.tau, -self._tau_limits, self._tau_limits)
+            discrete_state.get_mutable_vector(self._tau_index).SetFromVector(tau)
+            discrete_state.get_mutable_vector(self._force_index).SetFromVector(result.force_sum)
+        else:
+            previous = context.get_discrete_state(self._tau_index).value()
+            tau = np.where(np.isfinite(previous), previous, 0.0) * self._params.fallback_decay
+            discrete_state.get_mutable_vector(self._tau_index).SetFromVector(tau)
+            failures = context.get_discrete_state(self._failures_index).value()[0]
+            discrete_state.get_mutable_vector(self._failures_index).SetFromVector([failures + 1])
+
+    def solve_qp(self, x, vrp_cmd, offset, contact, foot_refs, rpy_ref):
+        """Runs the plant queries and one QP solve (what an update does); returns a QpResult."""
+        t0 = time.perf_counter()
+        plant, ctx, W, p = self._plant, self._ctx, self._world, self._params
+        kV = JacobianWrtVariable.kV
+        if not np.array_equal(x, self._x_cached):
+            plant.SetPositionsAndVelocities(ctx, x)
+            self._x_cached[:] = x
+        v = x[self._nq:]
+        M = plant.CalcMassMatrix(ctx)
+        h = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx) + self._damping * v
+        com = plant.CalcCenterOfMassPositionInWorld(ctx)
+
+        task_J, task_rhs, task_w = self._task_J, self._task_rhs, self._task_w
+        # Pelvis and torso orientation (angular rows of their spatial Jacobians).
+        R_des = rpy_to_rotation(rpy_ref)
+        for row, frame in ((0, self._pelvis.body_frame()), (3, self._torso_frame)):
+            J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._zero3, W, W)
+            bias = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._zero3, W, W)
+            R = frame.CalcRotationMatrixInWorld(ctx).matrix()
+            w = J[:3] @ v
+            kp, kd = (p.pelvis_kp, p.pelvis_kd) if row == 0 else (p.torso_kp, p.torso_kd)
+            task_J[row:row + 3] = J[:3]
+            task_rhs[row:row + 3] = orientation_pd(R, w, R_des, kp, kd) - bias.rotational()
+
+        # Feet: contact point Jacobians, sole Jacobians / bias / pose.
+        k = 0
+        for i, (foot, sole, corners) in enumerate(zip(self._foot_frames, self._sole_frames,
+                                                      self._corners)):
+            n = 3 * corners.shape[1]
+            self._Jc[k:k + n] = plant.CalcJacobianTranslationalVelocity(
+                ctx, kV, foot, corners, W, W)
+            k += n
+            J = plant.CalcJacobianSpatialVelocity(ctx, kV, sole, self._zero3, W, W)
+            bias = plant.CalcBiasSpatialAcceleration(ctx, kV, sole, self._zero3, W, W).get_coeffs()
+            V = J @ v
+            rows = slice(6 * i, 6 * i + 6)
+            trows = slice(6 + 6 * i, 12 + 6 * i)
+            self._foot_J[rows] = J
+            task_J[trows] = J
+            if contact[i]:
+                self._foot_rhs[rows] = -p.stance_kd * V - bias
+                task_w[trows] = 0.0
+                task_rhs[trows] = 0.0
+            else:
+                X = sole.CalcPoseInWorld(ctx)
+                ref = foot_refs[10 * i:10 * i + 10]
+                a_lin = ref[6:9] + p.swing_kp * (ref[0:3] - X.translation()) \
+                    + p.swing_kd * (ref[3:6] - V[3:])
+                a_ang = orientation_pd(X.rotation().matrix(), V[:3],
+                                       rpy_to_rotation((0.0, 0.0, ref[9])),
+                                       p.swing_rot_kp, p.swing_rot_kd)
+                task_rhs[6 + 6 * i:9 + 6 * i] = a_ang - bias[:3]
+                task_rhs[9 + 6 * i:12 + 6 * i] = a_lin - bias[3:]
+                task_w[trows] = p.swing_weight
+                self._foot_rhs[rows] = 0.0
+
+        q = x[:self._nq]
+        v_joints = v[self.qp.joints]
+        posture_rhs = p.posture_kp * (self._q_nominal - q[self._q_index]) - p.posture_kd * v_joints
+        F_des = self.desired_contact_force(com, vrp_cmd, offset)
+        t1 = time.perf_counter()
+        result = self.qp.solve(M, h, self._Jc, contact, self._foot_J, self._foot_rhs,
+                               task_J, task_rhs, task_w, posture_rhs, F_des)
+        if self.timings is not None:
+            self.timings.append((t1 - t0, self.qp.t_assembly, self.qp.t_solve))
+        return result
