@@ -16,6 +16,8 @@ PORTS = {
     "com_ref_dot": 3,
     "contact_state": 2,
     "foot_targets": 8,
+    "foot_refs": 20,
+    "torso_rpy_ref": 3,
     "swing_progress": 1,
 }
 
@@ -70,6 +72,11 @@ def test_sample_and_state_agree_in_a_bare_context(plan):
     assert expected["contact_state"].tolist() == [1.0, 0.0]
     np.testing.assert_allclose(expected["foot_targets"][4:7], plan.footsteps[0].position)
     assert 0.0 < expected["swing_progress"][0] < 1.0
+    # the swinging right foot is in the air, on its way; the left stands still where it started
+    right_ref = expected["foot_refs"][10:20]
+    assert right_ref[2] > 0.01 and np.linalg.norm(right_ref[3:6]) > 0.0
+    np.testing.assert_allclose(expected["foot_refs"][:3], plan.initial_feet["left"].position)
+    np.testing.assert_allclose(expected["foot_refs"][3:9], 0.0)
 
 
 @pytest.mark.parametrize("kwargs", [{"period": 0.0}, {"period": float("nan")}, {"start_time_s": float("inf")}])

@@ -1,44 +1,44 @@
 """Whole-body inverse-dynamics QP: pure numpy assembly plus the DAQP solve (no Drake import).
 
-Decision variables ``x = [f, vdot]``: the 3-D contact forces ``f`` (world frame, ``n_c`` points,
-stacked ``[f_0x, f_0y, f_0z, f_1x, ...]``) FIRST, so that their bounds are DAQP "simple bounds",
-then the generalised accelerations ``vdot`` (``nv``).
+The problem (per tick), in the unknowns ``f`` (3-D contact forces at the ``n_c`` contact points,
+world frame, stacked ``[f_0x, f_0y, f_0z, f_1x, ...]``, grouped foot by foot) and ``vdot``
+(generalised accelerations, ``nv``)::
 
-Constraints (all rows always present, so the workspace keeps one shape and warm-starts):
+    min  w_F |sum_i f_i - F_des|^2 + sum_k w_k (J_k vdot - r_k)^2 + sum_j w_j (vdot_j - r_j)^2
+         + w_fr |f|^2 + w_vr |vdot|^2                                          (all halved)
+    s.t. M_u vdot + h_u = J_u^T f                  floating-base rows of the dynamics
+         J_foot vdot = rhs_foot                     each stance foot (no-slip, 6 rows)
+         f_i = 0                                    points of a swinging foot
+         f_iz >= f_min, |f_ix|, |f_iy| <= mu f_iz   points of a stance foot (linearised pyramid)
+         -lim <= M_a vdot + h_a - J_a^T f <= lim    actuated rows = joint torques
 
-* floating-base rows of the dynamics ``M_u vdot + h_u = J_u^T f`` (equalities);
-* per foot, 6 rows ``J_foot vdot = rhs`` (the no-slip spatial acceleration of a stance foot):
-  equalities for a foot in contact, unbounded (inactive) rows for a swinging foot;
-* the linearised friction pyramid, 4 rows per point: ``|f_x|, |f_y| <= mu f_z``;
-* torque limits of the actuated rows: ``-lim <= M_a vdot + h_a - J_a^T f <= lim``;
-* simple bounds: ``f_z >= f_min`` at points of a stance foot, ``f = 0`` at points of a swinging
-  foot.
+with ``h = C(q, v) v - tau_g(q) + D v`` (bias, gravity and the joints' viscous damping ``D``, so
+the torques also cancel the damping the simulator applies). The task rows ``J_k``, targets ``r_k``
+(the caller's PD + feed-forward acceleration minus the bias ``Jdot v``) and weights are stacked by
+the caller; posture rows act on the joint velocities.
 
-Cost ``0.5 x^T H x + g^T x``, the sum of weighted squared errors:
-
-* ``w_F |sum_i f_i - F_des|^2``: the contact-force sum the DCM law asks for (main task);
-* ``sum_k w_k (J_k vdot - r_k)^2``: stacked acceleration-level task rows (the caller puts the
-  PD + feed-forward target minus the bias acceleration ``Jdot v`` in ``r_k``);
-* ``w_q |vdot_joints - r_q|^2``: joint posture (per joint weights);
-* ``w_fr |f|^2 + w_vr |vdot|^2``: regularisation (makes H positive definite; the force term also
-  spreads the load over the points).
-
-Here ``h = C(q, v) v - tau_g(q) + D v`` (bias, gravity and the joints' viscous damping ``D``), so the
-torques ``tau = M_a vdot + h_a - J_a^T f`` cancel the damping the simulator applies.
+Solved in reduced form (the equalities are eliminated exactly, not penalised): the floating-base
+and stance-leg accelerations ``u`` follow from the free variables ``z = [f_stance, vdot_other]``
+through one square solve ``K u = ...`` (``K`` = the floating-base rows of ``M`` and the stance
+feet's Jacobians, restricted to the floating-base and stance-leg columns; singular only at a
+stretched stance knee). Swinging-foot forces are dropped. This leaves 31 variables in double
+support (24 forces + 7 upper-body accelerations) and 25 in single support, whose only constraints
+are the friction rows, simple ``f_z`` bounds and the torque rows, so DAQP's per-tick
+factorisation is 4-6x cheaper than for the full 49-variable problem. One DAQP workspace per
+contact configuration is kept, warm-started from its previous active set.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
+import math
 import time
+from dataclasses import dataclass
 
 import daqp
 import numpy as np
 
 #: DAQP's infinity: bounds at +-INF are never activated.
 INF = 1e30
-_EQUALITY = 5  # DAQP sense flag
 
 
 @dataclass
@@ -49,7 +49,7 @@ class QpResult:
     exitflag: int
     iterations: int
     vdot: np.ndarray  # (nv,)
-    forces: np.ndarray  # (n_c, 3) world frame
+    forces: np.ndarray  # (n_c, 3) world frame (zero rows for swinging feet)
     tau: np.ndarray  # (n_u,) in the order of ``actuated_velocity_indices``
 
     @property
@@ -57,15 +57,66 @@ class QpResult:
         return self.forces.sum(axis=0)
 
 
+class _Configuration:
+    """Index sets, constant blocks and the DAQP workspace of one contact configuration."""
+
+    def __init__(self, qp: "WholeBodyQp", contact: tuple):
+        self.contact = contact
+        stance = [i for i, c in enumerate(contact) if c]
+        self.stance = stance
+        points = [p for i in stance for p in qp.foot_points[i]]
+        self.nfs = nfs = 3 * len(points)
+        self.f_cols = np.array([3 * p + k for p in points for k in range(3)], dtype=int)
+        self.eq_foot_rows = np.array([6 * i + k for i in stance for k in range(6)], dtype=int)
+        u = list(qp.fb) + [j for i in stance for j in qp.foot_velocities[i]]
+        if len(set(u)) != len(u):
+            raise ValueError("feet share velocity indices with each other or the floating base")
+        self.u = np.array(u, dtype=int)
+        self.o = np.setdiff1d(np.arange(qp.nv), self.u)
+        self.nu_, self.no = len(self.u), len(self.o)
+        self.nz = nz = nfs + self.no
+        # T maps z to vdot: vdot = T z + t; the o rows are a constant identity block.
+        self.T = np.zeros((qp.nv, nz))
+        self.T[self.o, nfs:] = np.eye(self.no)
+        self.t = np.zeros(qp.nv)
+        # Right-hand side of K [P Q p] = RHS; the constant zero block stays zero.
+        self.rhs = np.zeros((self.nu_, nz + 1))
+        self.E = np.zeros((self.nu_, qp.nv))
+        # Constant force-block Hessian and gradient weights.
+        n_pts = len(points)
+        S = np.tile(np.eye(3), (1, n_pts))
+        self.H_ff = qp.w_force_sum * S.T @ S + qp.w_force_reg * np.eye(nfs)
+        # Constraints: friction rows (constant), torque rows (per tick).
+        n_fric = 4 * n_pts
+        self.r_tau = slice(n_fric, n_fric + qp.n_act)
+        self.A = np.zeros((n_fric + qp.n_act, nz))
+        for i in range(n_pts):
+            for k, (axis, sign) in enumerate(((0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0))):
+                self.A[4 * i + k, 3 * i + axis] = sign
+                self.A[4 * i + k, 3 * i + 2] = -qp.mu
+        m = nfs + len(self.A)
+        self.bu = np.full(m, INF)
+        self.bl = np.full(m, -INF)
+        self.bl[2:nfs:3] = qp.f_min
+        self.bu[nfs:nfs + n_fric] = 0.0
+        self.b_tau = slice(nfs + n_fric, m)
+        self.H = np.zeros((nz, nz))
+        self.g = np.zeros(nz)
+        self.model = daqp.Model()
+        self.needs_setup = True
+
+
 class WholeBodyQp:
-    """Preallocated QP of fixed shape; :meth:`solve` fills it in place and calls DAQP.
+    """Preallocated whole-body QP; :meth:`solve` fills it in place and calls DAQP.
 
     Args:
         nv: number of generalised velocities.
         floating_velocity_indices: indices of the unactuated (floating-base) velocity rows.
         actuated_velocity_indices: velocity index of each actuator, in actuator order.
-        points_per_foot: number of contact points of each foot (the force variables are grouped
-            foot by foot in this order).
+        foot_velocity_indices: per foot, the velocity indices of the joints between the floating
+            base and that foot (a stance foot's no-slip rows fix them).
+        points_per_foot: number of contact points of each foot (force variables are grouped foot
+            by foot in this order).
         torque_limits: symmetric bound per actuator [N m] (already scaled by any margin).
         friction_coefficient: mu of the linearised pyramid.
         min_normal_force: lower bound of f_z at each point of a stance foot [N].
@@ -81,6 +132,7 @@ class WholeBodyQp:
         nv: int,
         floating_velocity_indices,
         actuated_velocity_indices,
+        foot_velocity_indices,
         points_per_foot,
         torque_limits,
         friction_coefficient: float,
@@ -95,12 +147,21 @@ class WholeBodyQp:
         self.nv = int(nv)
         self.fb = np.asarray(floating_velocity_indices, dtype=int)
         self.act = np.asarray(actuated_velocity_indices, dtype=int)
+        self.n_act = len(self.act)
         self.joints = np.setdiff1d(np.arange(self.nv), self.fb)
+        self.foot_velocities = [np.asarray(v, dtype=int) for v in foot_velocity_indices]
         self.points_per_foot = tuple(int(n) for n in points_per_foot)
         self.n_feet = len(self.points_per_foot)
-        self.nc = sum(self.points_per_foot)
+        if len(self.foot_velocities) != self.n_feet:
+            raise ValueError(f"{len(self.foot_velocities)} foot_velocity_indices for "
+                             f"{self.n_feet} feet")
+        for i, idx in enumerate(self.foot_velocities):
+            if len(idx) != 6:
+                raise ValueError(f"foot {i} needs 6 velocity indices (a 6-DoF leg), got {len(idx)}")
+        starts = np.cumsum((0,) + self.points_per_foot)
+        self.foot_points = [list(range(starts[i], starts[i + 1])) for i in range(self.n_feet)]
+        self.nc = int(starts[-1])
         self.nf = 3 * self.nc
-        self.n = self.nf + self.nv
         self.n_task = int(n_task_rows)
         torque_limits = np.asarray(torque_limits, dtype=float)
         posture_weights = np.asarray(posture_weights, dtype=float)
@@ -123,72 +184,23 @@ class WholeBodyQp:
         self.mu = float(friction_coefficient)
         self.f_min = float(min_normal_force)
         self.w_force_sum = float(force_sum_weight)
+        self.w_force_reg = float(force_regularization)
         self.max_iterations = int(max_iterations)
-
-        nf, nv, n = self.nf, self.nv, self.n
-        n_fb, n_act = len(self.fb), len(self.act)
-        # Row blocks of the general constraints.
-        self.r_fb = slice(0, n_fb)
-        self.r_foot = slice(n_fb, n_fb + 6 * self.n_feet)
-        self.r_fric = slice(self.r_foot.stop, self.r_foot.stop + 4 * self.nc)
-        self.r_tau = slice(self.r_fric.stop, self.r_fric.stop + n_act)
-        self.m_general = self.r_tau.stop
-        self.m = nf + self.m_general  # simple bounds first, as DAQP expects
-
-        # Constant Hessian part: force sum (w_F S^T S), regularisation, posture.
-        self._H_const = np.zeros((n, n))
-        S = np.tile(np.eye(3), (1, self.nc))
-        self._H_const[:nf, :nf] = self.w_force_sum * S.T @ S + force_regularization * np.eye(nf)
-        self._H_const[nf:, nf:] = acceleration_regularization * np.eye(nv)
         self._posture_w = posture_weights
-        self._H_const[nf + self.joints, nf + self.joints] += posture_weights
-        self.H = self._H_const.copy()
-        self.g = np.zeros(n)
-
-        self.A = np.zeros((self.m_general, n))
-        # Friction pyramid rows (constant): +-f_x - mu f_z <= 0, +-f_y - mu f_z <= 0.
-        for i in range(self.nc):
-            r = self.r_fric.start + 4 * i
-            for k, (axis, sign) in enumerate(((0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0))):
-                self.A[r + k, 3 * i + axis] = sign
-                self.A[r + k, 3 * i + 2] = -self.mu
-        self.bu = np.full(self.m, INF)
-        self.bl = np.full(self.m, -INF)
-        self.bu[nf + self.r_fric.start:nf + self.r_fric.stop] = 0.0
-        self.sense = np.zeros(self.m, dtype=np.int32)
-        self.sense[nf + self.r_fb.start:nf + self.r_fb.stop] = _EQUALITY
-
-        self._point_foot = np.repeat(np.arange(self.n_feet), self.points_per_foot)
-        self._contact = None  # contact mask the bounds/sense were last set for
-        self._model = daqp.Model()
-        self._needs_setup = True
-        self._Wtask_J = np.zeros((self.n_task, nv))
-        self.last_lam = None
+        self._H_vv_const = acceleration_regularization * np.eye(self.nv)
+        self._H_vv_const[self.joints, self.joints] += posture_weights
+        self._H_vv = np.zeros((self.nv, self.nv))
+        self._g_v = np.zeros(self.nv)
+        self._Wtask_J = np.zeros((self.n_task, self.nv))
+        self._configs = {}
         self.t_assembly = self.t_solve = 0.0  # last solve's timings [s]
 
-    # ----------------------------------------------------------------------------------------
-    def _set_contact(self, contact: np.ndarray) -> None:
-        """Bounds and senses that depend only on which feet are in contact."""
-        nf = self.nf
-        for foot in range(self.n_feet):
-            stance = bool(contact[foot])
-            idx = np.flatnonzero(self._point_foot == foot)
-            cols = (3 * idx[:, None] + np.arange(3)).ravel()
-            if stance:
-                self.bl[cols] = -INF
-                self.bu[cols] = INF
-                self.bl[3 * idx + 2] = self.f_min
-                self.sense[cols] = 0
-            else:
-                self.bl[cols] = 0.0
-                self.bu[cols] = 0.0
-                self.sense[cols] = _EQUALITY
-            rows = nf + self.r_foot.start + 6 * foot + np.arange(6)
-            self.sense[rows] = _EQUALITY if stance else 0
-            if not stance:
-                self.bl[rows] = -INF
-                self.bu[rows] = INF
-        self._contact = contact.copy()
+    def _configuration(self, contact) -> _Configuration:
+        key = tuple(bool(c) for c in contact)
+        config = self._configs.get(key)
+        if config is None:
+            config = self._configs[key] = _Configuration(self, key)
+        return config
 
     def solve(
         self,
@@ -211,78 +223,84 @@ class WholeBodyQp:
             Jc (3 n_c, nv): contact point translational Jacobians (world), grouped by foot.
             contact (n_feet,): truthy = foot in contact.
             foot_J (6 n_feet, nv), foot_rhs (6 n_feet,): per foot ``J_foot vdot = rhs`` (the
-                no-slip condition; only enforced for stance feet).
+                no-slip condition; only used for stance feet).
             task_J (n_task, nv), task_rhs (n_task,), task_w (n_task,): acceleration tasks
                 ``J vdot ~ rhs`` with weights (0 switches a row off).
             posture_rhs (nv - n_floating,): desired joint accelerations.
             force_sum_des (3,): desired sum of the contact forces [N].
         """
         t0 = time.perf_counter()
-        nf = self.nf
-        contact = np.asarray(contact, dtype=bool)
-        sense_changed = self._contact is None or np.any(contact != self._contact)
-        if sense_changed:
-            self._set_contact(contact)
+        c = self._configuration(contact)
+        nfs, nz = c.nfs, c.nz
+        # Acceleration-space cost: H_vv, g_v.
+        WJ = np.multiply(task_w[:, None], task_J, out=self._Wtask_J)
+        H_vv = np.add(self._H_vv_const, task_J.T @ WJ, out=self._H_vv)
+        g_v = np.negative(task_rhs @ WJ, out=self._g_v)
+        g_v[self.joints] -= self._posture_w * posture_rhs
 
-        # Cost.
-        H, g = self.H, self.g
-        np.multiply(task_w[:, None], task_J, out=self._Wtask_J)
-        H[:] = self._H_const
-        H[nf:, nf:] += task_J.T @ self._Wtask_J
-        g[:nf] = np.tile(-self.w_force_sum * np.asarray(force_sum_des, dtype=float), self.nc)
-        g[nf:] = -(task_rhs @ self._Wtask_J)
-        g[nf + self.joints] -= self._posture_w * posture_rhs
+        # Eliminate u = [floating base, stance legs]: K u = [J_b^T f - M_bo vdot_o - h_b; rhs].
+        E = c.E
+        n_fb = len(self.fb)
+        E[:n_fb] = M[self.fb]
+        E[n_fb:] = foot_J[c.eq_foot_rows]
+        rhs = c.rhs
+        Jc_s = Jc[c.f_cols]
+        rhs[:n_fb, :nfs] = Jc_s[:, self.fb].T
+        rhs[:, nfs:nz] = -E[:, c.o]
+        rhs[:n_fb, nz] = -h[self.fb]
+        rhs[n_fb:, nz] = foot_rhs[c.eq_foot_rows]
+        try:
+            X = np.linalg.solve(E[:, c.u], rhs)
+        except np.linalg.LinAlgError:
+            self.t_assembly, self.t_solve = time.perf_counter() - t0, 0.0
+            return self._failed(-100)
+        T, t = c.T, c.t
+        T[c.u] = X[:, :nz]
+        t[c.u] = X[:, nz]
 
-        # Constraints.
-        A, bu, bl = self.A, self.bu, self.bl
-        A[self.r_fb, :nf] = -Jc[:, self.fb].T
-        A[self.r_fb, nf:] = M[self.fb]
-        bu[nf + self.r_fb.start:nf + self.r_fb.stop] = -h[self.fb]
-        bl[nf + self.r_fb.start:nf + self.r_fb.stop] = -h[self.fb]
-        A[self.r_foot, nf:] = foot_J
-        for foot in range(self.n_feet):
-            if contact[foot]:
-                rows = slice(nf + self.r_foot.start + 6 * foot, nf + self.r_foot.start + 6 * foot + 6)
-                bu[rows] = foot_rhs[6 * foot:6 * foot + 6]
-                bl[rows] = foot_rhs[6 * foot:6 * foot + 6]
-        A[self.r_tau, :nf] = -Jc[:, self.act].T
-        A[self.r_tau, nf:] = M[self.act]
-        h_a = h[self.act]
-        bu[nf + self.r_tau.start:nf + self.r_tau.stop] = self.tau_limits - h_a
-        bl[nf + self.r_tau.start:nf + self.r_tau.stop] = -self.tau_limits - h_a
+        # Reduced cost.
+        HT = H_vv @ T
+        H = np.matmul(T.T, HT, out=c.H)
+        H[:nfs, :nfs] += c.H_ff
+        g = np.matmul(T.T, H_vv @ t + g_v, out=c.g)
+        g[:nfs].reshape(-1, 3)[:] -= self.w_force_sum * force_sum_des
+        # Torque rows: tau = M_a T z + (M_a t + h_a) - J_a^T f.
+        M_a = M[self.act]
+        A_tau = np.matmul(M_a, T, out=c.A[c.r_tau])
+        A_tau[:, :nfs] -= Jc_s[:, self.act].T
+        tau_offset = M_a @ t + h[self.act]
+        c.bu[c.b_tau] = self.tau_limits - tau_offset
+        c.bl[c.b_tau] = -self.tau_limits - tau_offset
 
         t1 = time.perf_counter()
         self.t_assembly = t1 - t0
-        model = self._model
-        if self._needs_setup:
+        model = c.model
+        if c.needs_setup:
             model.settings = {"iter_limit": self.max_iterations}
-            flag, _ = model.setup(H, g, A, bu, bl, self.sense)
-            self._needs_setup = flag < 0
-        elif sense_changed:
-            flag = model.update(H=H, f=g, A=A, bupper=bu, blower=bl, sense=self.sense)
+            flag, _ = model.setup(H, g, c.A, c.bu, c.bl)
+            c.needs_setup = flag < 0
         else:
-            flag = model.update(H=H, f=g, A=A, bupper=bu, blower=bl)
+            flag = model.update(H=H, f=g, A=c.A, bupper=c.bu, blower=c.bl)
         if flag < 0:
-            self._needs_setup = True
+            c.needs_setup = True
             self.t_solve = time.perf_counter() - t1
             return self._failed(flag)
-        x, _, exitflag, info = model.solve()
+        z, _, exitflag, info = model.solve()
         self.t_solve = time.perf_counter() - t1
-        if exitflag <= 0 or not np.all(np.isfinite(x)):
-            # Start the next solve from scratch (the workspace's active set may be corrupt).
-            self._needs_setup = True
+        if exitflag <= 0 or not math.isfinite(z.sum()):
+            # Start this configuration from scratch next time (its active set may be corrupt).
+            c.needs_setup = True
             return self._failed(exitflag, info.get("iterations", 0))
-        self.last_lam = info["lam"]
-        f = x[:nf]
-        vdot = x[nf:]
-        tau = M[self.act] @ vdot + h_a - Jc[:, self.act].T @ f
-        return QpResult(True, int(exitflag), int(info["iterations"]), vdot.copy(),
-                        f.reshape(self.nc, 3).copy(), tau)
+        forces = np.zeros(self.nf)
+        forces[c.f_cols] = z[:nfs]
+        vdot = T @ z + t
+        tau = A_tau @ z + tau_offset
+        return QpResult(True, int(exitflag), int(info["iterations"]), vdot,
+                        forces.reshape(self.nc, 3), tau)
 
     def _failed(self, exitflag: int, iterations: int = 0) -> QpResult:
-        nan = np.full
-        return QpResult(False, int(exitflag), int(iterations), nan(self.nv, np.nan),
-                        nan((self.nc, 3), np.nan), nan(len(self.act), np.nan))
+        return QpResult(False, int(exitflag), int(iterations), np.full(self.nv, np.nan),
+                        np.full((self.nc, 3), np.nan), np.full(self.n_act, np.nan))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -290,8 +308,9 @@ class WholeBodyQp:
 
 def rpy_to_rotation(rpy) -> np.ndarray:
     """R = Rz(yaw) Ry(pitch) Rx(roll), Drake's RollPitchYaw convention."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    r, p, y = (float(a) for a in rpy)
+    cr, sr, cp, sp = math.cos(r), math.sin(r), math.cos(p), math.sin(p)
+    cy, sy = math.cos(y), math.sin(y)
     return np.array([
         [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
@@ -301,25 +320,28 @@ def rpy_to_rotation(rpy) -> np.ndarray:
 
 def rotation_log(R: np.ndarray) -> np.ndarray:
     """Rotation vector (axis * angle, angle in [0, pi]) of the rotation matrix R."""
-    vee = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    cos_angle = np.clip(0.5 * (np.trace(R) - 1.0), -1.0, 1.0)
-    angle = np.arccos(cos_angle)
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    vx, vy, vz = r21 - r12, r02 - r20, r10 - r01
+    cos_angle = min(max(0.5 * (r00 + r11 + r22 - 1.0), -1.0), 1.0)
+    angle = math.acos(cos_angle)
     if angle < 1e-6:
-        return 0.5 * vee
-    if np.pi - angle < 1e-4:
-        # Near pi: axis from the symmetric part (vee ~ 0 there).
-        B = 0.5 * (R + np.eye(3))
-        axis = np.sqrt(np.maximum(np.diag(B), 0.0))
-        k = int(np.argmax(axis))
-        axis = B[k] / np.sqrt(B[k, k])
-        if vee @ axis < 0:
+        return np.array([0.5 * vx, 0.5 * vy, 0.5 * vz])
+    if math.pi - angle < 1e-4:
+        # Near pi: axis from the symmetric part (the skew part vanishes there).
+        B = 0.5 * (np.asarray(R) + np.eye(3))
+        k = int(np.argmax(np.diag(B)))
+        axis = B[k] / math.sqrt(max(B[k, k], 1e-300))
+        if vx * axis[0] + vy * axis[1] + vz * axis[2] < 0:
             axis = -axis
         return angle * axis / np.linalg.norm(axis)
-    return angle / (2.0 * np.sin(angle)) * vee
+    scale = angle / (2.0 * math.sin(angle))
+    return np.array([scale * vx, scale * vy, scale * vz])
 
 
 def orientation_pd(R: np.ndarray, w: np.ndarray, R_des: np.ndarray, kp: float, kd: float,
                    w_des=None) -> np.ndarray:
     """Desired angular acceleration (world): kp log(R_des R^T) + kd (w_des - w)."""
-    w_des = np.zeros(3) if w_des is None else w_des
-    return kp * rotation_log(R_des @ R.T) + kd * (w_des - w)
+    error = rotation_log(R_des @ R.T)
+    error *= kp
+    error -= kd * (w if w_des is None else w - w_des)
+    return error

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import bisect
+import math
+
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from dcm_drake.method.swing import SwingParams, swing_reference
 from dcm_drake.method.walking_plan import SIDES, WalkingPlan
 
 # Output ports, each backed by its own discrete-state group: name -> size.
-_OUTPUTS = {
+OUTPUT_SIZES = {
     "vrp_ref": 3,  # VRP reference v_ref(t) (5) [m]
     "dcm_ref": 3,  # DCM reference xi_ref(t) (10) [m]
     "dcm_ref_dot": 3,  # its time derivative [m/s]
@@ -16,6 +20,8 @@ _OUTPUTS = {
     "com_ref_dot": 3,  # [m/s]
     "contact_state": 2,  # [left, right]: 1 in contact, 0 swinging
     "foot_targets": 8,  # [left x, y, z, yaw, right x, y, z, yaw]: where each foot stands or will land
+    "foot_refs": 20,  # per foot (left, right): sole position (3), velocity (3), acceleration (3), yaw
+    "torso_rpy_ref": 3,  # [0, 0, mean yaw of the two sole references]
     "swing_progress": 1,  # fraction of the current single support elapsed, 0 in double support
 }
 
@@ -25,12 +31,14 @@ class DcmPlanner(LeafSystem):
 
     Args:
         plan: the :class:`WalkingPlan` to serve.
+        swing: shape of the swing-foot references (:class:`SwingParams`).
         period: update period [s] (1 kHz by default).
         start_time_s: simulation time at which the plan's time 0 falls; before it the plan's
             initial standing references are held.
 
-    Output ports: ``vrp_ref``, ``dcm_ref``, ``dcm_ref_dot``, ``com_ref``, ``com_ref_dot`` (3 each),
-    ``contact_state`` (2), ``foot_targets`` (8), ``swing_progress`` (1).
+    Output ports (sizes in ``OUTPUT_SIZES``): ``vrp_ref``, ``dcm_ref``, ``dcm_ref_dot``,
+    ``com_ref``, ``com_ref_dot``, ``contact_state``, ``foot_targets``, ``foot_refs``,
+    ``torso_rpy_ref``, ``swing_progress``.
 
     Timing: the update at ``t_k`` stores the plan at the *next* tick ``t_k + period``. Drake runs all
     discrete updates due at ``t_{k+1}`` on the state from before them, and publishes (loggers)
@@ -38,19 +46,21 @@ class DcmPlanner(LeafSystem):
     both see the plan at exactly ``t_{k+1} - start_time_s``: no tick of delay.
     """
 
-    def __init__(self, plan: WalkingPlan, period: float = 1e-3, start_time_s: float = 0.0):
+    def __init__(self, plan: WalkingPlan, swing: SwingParams | None = None, period: float = 1e-3, start_time_s: float = 0.0):
         super().__init__()
         if not (np.isfinite(period) and period > 0.0):
             raise ValueError(f"period must be finite and positive, got {period}")
         if not np.isfinite(start_time_s):
             raise ValueError(f"start_time_s must be finite, got {start_time_s}")
-        self._plan, self._start_time_s = plan, float(start_time_s)
-        self._period, self._state_index = float(period), {}
-        initial = self.sample(0.0)
-        for name, size in _OUTPUTS.items():
-            index = self.DeclareDiscreteState(BasicVector(initial[name]))
-            self._state_index[name] = index
-            self.DeclareStateOutputPort(name, index)
+        self._plan, self._swing = plan, swing or SwingParams()
+        self._period, self._start_time_s = float(period), float(start_time_s)
+        # Where each foot stands (or lands) during each contact phase, looked up by bisection.
+        self._phase_starts = [phase.start_s for phase in plan.contact_schedule]
+        self._feet = [plan.feet_at(phase.start_s) for phase in plan.contact_schedule]
+        self._state_index = {}
+        for name, value in self.sample(0.0).items():
+            self._state_index[name] = self.DeclareDiscreteState(BasicVector(value))
+            self.DeclareStateOutputPort(name, self._state_index[name])
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
     @property
@@ -62,11 +72,18 @@ class DcmPlanner(LeafSystem):
         t = float(time) - self._start_time_s
         trajectory = self._plan.trajectory
         vrp, dcm, dcm_dot = trajectory.evaluate(t)
-        phase = self._plan.contact_phase_at(t)
-        feet = self._plan.feet_at(t)
+        index = min(max(bisect.bisect_right(self._phase_starts, t) - 1, 0), len(self._phase_starts) - 1)
+        phase, feet = self._plan.contact_schedule[index], self._feet[index]
         progress = 0.0
+        refs = {side: (feet[side].position, np.zeros(3), np.zeros(3), feet[side].yaw) for side in SIDES}
         if phase.swing_side is not None:
-            progress = min(max((t - phase.start_s) / phase.duration_s, 0.0), 1.0)
+            elapsed = min(max(t - phase.start_s, 0.0), phase.duration_s)
+            progress = elapsed / phase.duration_s
+            refs[phase.swing_side] = swing_reference(
+                phase.swing_start.pose, phase.swing_target.pose, phase.duration_s, elapsed, self._swing
+            )
+        yaws = [refs[side][3] for side in SIDES]
+        mean_yaw = yaws[0] + 0.5 * math.remainder(yaws[1] - yaws[0], math.tau)
         return {
             "vrp_ref": vrp,
             "dcm_ref": dcm,
@@ -75,6 +92,8 @@ class DcmPlanner(LeafSystem):
             "com_ref_dot": trajectory.com_dot(t),
             "contact_state": np.array([float(phase.in_contact(side)) for side in SIDES]),
             "foot_targets": np.concatenate([np.append(feet[side].position, feet[side].yaw) for side in SIDES]),
+            "foot_refs": np.concatenate([np.concatenate([p, v, a, [yaw]]) for p, v, a, yaw in refs.values()]),
+            "torso_rpy_ref": np.array([0.0, 0.0, mean_yaw]),
             "swing_progress": np.array([progress]),
         }
 

@@ -64,11 +64,15 @@ class WholeBodyControllerParams:
     #: Stance-foot no-slip: the sole's spatial acceleration is constrained to -stance_kd * its
     #: spatial velocity [1/s] (0 = pure rigid contact; > 0 damps residual foot motion).
     stance_kd: float = 10.0
-    #: Joint posture PD towards ``info.nominal_joint_angles``: [1/s^2], [1/s], weight (low: it only
-    #: fills the null space of the other tasks, e.g. arms, torso yaw, knee bend).
+    #: Joint posture PD towards ``info.nominal_joint_angles``: stiffness [1/s^2], damping [1/s].
     posture_kp: float = 50.0
     posture_kd: float = 14.0
+    #: Posture weight of the torso-yaw and arm joints: their only task, so it sets how much the
+    #: QP may swing the arms to help the force/orientation tasks (larger = arms stay put).
     posture_weight: float = 0.1
+    #: Posture weight of the leg joints: a regulariser only (feet and pelvis tasks fix the legs);
+    #: larger values pull a swinging foot off its reference (0.1 left 5 mm of a 5 cm lift).
+    leg_posture_weight: float = 1e-3
     #: Regularisation weights on the contact forces [1/N^2] and on vdot: keep the QP strictly
     #: convex; the force term spreads the load evenly over the points.
     force_regularization: float = 1e-5
@@ -185,6 +189,12 @@ class WholeBodyController(LeafSystem):
             q_index[row] = joint.position_start()
             q_nominal[row] = info.nominal_joint_angles[joint.name()]
         self._q_index, self._q_nominal = q_index, q_nominal
+        leg_joints = {n for side in SIDES for n in info.leg_joint_names[side]}
+        is_leg = np.zeros(len(joints), dtype=bool)
+        for i in plant.GetJointIndices():
+            joint = plant.get_joint(i)
+            if joint.num_velocities() == 1 and joint.velocity_start() in v_to_row:
+                is_leg[v_to_row[joint.velocity_start()]] = joint.name() in leg_joints
 
         self._world = plant.world_frame()
         self._foot_frames, self._sole_frames, self._corners = [], [], []
@@ -204,13 +214,16 @@ class WholeBodyController(LeafSystem):
         n_task = 3 + 3 + 6 * len(SIDES)
         self.qp = WholeBodyQp(
             nv=nv, floating_velocity_indices=fb, actuated_velocity_indices=act_v,
+            foot_velocity_indices=[
+                [plant.GetJointByName(n).velocity_start() for n in info.leg_joint_names[side]]
+                for side in SIDES],
             points_per_foot=[c.shape[1] for c in self._corners],
             torque_limits=p.torque_limit_fraction * self._tau_limits,
             friction_coefficient=p.friction_coefficient, min_normal_force=p.min_normal_force,
             n_task_rows=n_task, force_sum_weight=p.force_sum_weight,
             force_regularization=p.force_regularization,
             acceleration_regularization=p.acceleration_regularization,
-            posture_weights=np.full(len(joints), p.posture_weight),
+            posture_weights=np.where(is_leg, p.leg_posture_weight, p.posture_weight),
             max_iterations=int(p.max_iterations),
         )
         nc = self.qp.nc
@@ -222,8 +235,11 @@ class WholeBodyController(LeafSystem):
         self._task_w = np.zeros(n_task)
         self._task_w[0:3] = p.pelvis_weight
         self._task_w[3:6] = p.torso_weight
+        self._task_J[0:3, fb[:3]] = np.eye(3)  # pelvis rows (overwritten if not trivial)
         self._x_cached = np.full(nq + nv, np.nan)
         self._zero3 = np.zeros(3)
+        self._rpy_cached, self._R_des = None, None
+        self._pelvis_rows = self._pelvis_is_world_velocity_base(fb)
         #: Last QP result (diagnostics; not part of the Drake state).
         self.last_result = None
         #: Set to a list to collect per-tick (queries, assembly, solve) times [s].
@@ -275,11 +291,12 @@ class WholeBodyController(LeafSystem):
         rpy = self._rpy_port.Eval(context) if self._rpy_port.HasValue(context) else self._zero3
 
         result = None
-        if all(np.all(np.isfinite(u)) for u in (x, vrp, offset, foot_refs, rpy,
-                                                  self._contact_port.Eval(context))):
+        # One sum per input: NaN/inf anywhere makes it non-finite.
+        if math.isfinite(x.sum() + vrp.sum() + offset.sum() + foot_refs.sum() + rpy.sum()
+                         + self._contact_port.Eval(context).sum()):
             result = self.solve_qp(x, vrp, offset, contact, foot_refs, rpy)
         self.last_result = result
-        if result is not None and result.success and np.all(np.isfinite(result.tau)):
+        if result is not None and result.success and math.isfinite(result.tau.sum()):
             tau = np.clip(result.tau, -self._tau_limits, self._tau_limits)
             discrete_state.get_mutable_vector(self._tau_index).SetFromVector(tau)
             discrete_state.get_mutable_vector(self._force_index).SetFromVector(result.force_sum)
@@ -290,50 +307,77 @@ class WholeBodyController(LeafSystem):
             failures = context.get_discrete_state(self._failures_index).value()[0]
             discrete_state.get_mutable_vector(self._failures_index).SetFromVector([failures + 1])
 
+    def _pelvis_is_world_velocity_base(self, fb) -> bool:
+        """True if the pelvis angular velocity is v[fb[:3]] (world frame) with zero bias, as for
+        Drake's quaternion floating joint; then its Jacobian queries are skipped each tick."""
+        plant, ctx, W = self._plant, self._ctx, self._world
+        rng = np.random.default_rng(0)
+        x = np.r_[plant.GetPositions(ctx), rng.standard_normal(self._nv)]
+        x[:4] = rng.standard_normal(4)
+        x[:4] /= np.linalg.norm(x[:4])
+        plant.SetPositionsAndVelocities(ctx, x)
+        frame = self._pelvis.body_frame()
+        kV = JacobianWrtVariable.kV
+        J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._zero3, W, W)[:3]
+        bias = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._zero3, W, W).rotational()
+        expected = np.zeros_like(J)
+        expected[:, fb[:3]] = np.eye(3)
+        ok = np.allclose(J, expected, atol=1e-12) and np.allclose(bias, 0.0, atol=1e-12)
+        plant.SetDefaultContext(ctx)
+        return ok
+
     def solve_qp(self, x, vrp_cmd, offset, contact, foot_refs, rpy_ref):
-        """Runs the plant queries and one QP solve (what an update does); returns a QpResult."""
+        """Runs the plant queries and one QP solve (what an update does); returns a QpResult.
+
+        ``contact`` is a bool sequence [left, right]; the other arguments are the input ports'
+        values."""
         t0 = time.perf_counter()
         plant, ctx, W, p = self._plant, self._ctx, self._world, self._params
         kV = JacobianWrtVariable.kV
+        zero3 = self._zero3
         if not np.array_equal(x, self._x_cached):
             plant.SetPositionsAndVelocities(ctx, x)
             self._x_cached[:] = x
         v = x[self._nq:]
         M = plant.CalcMassMatrix(ctx)
-        h = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx) + self._damping * v
+        h = plant.CalcBiasTerm(ctx)
+        h -= plant.CalcGravityGeneralizedForces(ctx)
+        h += self._damping * v
         com = plant.CalcCenterOfMassPositionInWorld(ctx)
 
         task_J, task_rhs, task_w = self._task_J, self._task_rhs, self._task_w
         # Pelvis and torso orientation (angular rows of their spatial Jacobians).
-        R_des = rpy_to_rotation(rpy_ref)
-        for row, frame in ((0, self._pelvis.body_frame()), (3, self._torso_frame)):
-            J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._zero3, W, W)
-            bias = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._zero3, W, W)
-            R = frame.CalcRotationMatrixInWorld(ctx).matrix()
-            w = J[:3] @ v
-            kp, kd = (p.pelvis_kp, p.pelvis_kd) if row == 0 else (p.torso_kp, p.torso_kd)
-            task_J[row:row + 3] = J[:3]
-            task_rhs[row:row + 3] = orientation_pd(R, w, R_des, kp, kd) - bias.rotational()
+        rpy_key = tuple(rpy_ref)
+        if rpy_key != self._rpy_cached:
+            self._R_des, self._rpy_cached = rpy_to_rotation(rpy_ref), rpy_key
+        R_des = self._R_des
+        pelvis = self._pelvis.body_frame()
+        if self._pelvis_rows:
+            R = plant.EvalBodyPoseInWorld(ctx, self._pelvis).rotation().matrix()
+            task_rhs[0:3] = orientation_pd(R, v[0:3], R_des, p.pelvis_kp, p.pelvis_kd)
+        else:
+            self._frame_orientation_task(pelvis, 0, v, R_des, p.pelvis_kp, p.pelvis_kd)
+        self._frame_orientation_task(self._torso_frame, 3, v, R_des, p.torso_kp, p.torso_kd)
 
         # Feet: contact point Jacobians, sole Jacobians / bias / pose.
+        Jc, foot_J, foot_rhs = self._Jc, self._foot_J, self._foot_rhs
         k = 0
-        for i, (foot, sole, corners) in enumerate(zip(self._foot_frames, self._sole_frames,
-                                                      self._corners)):
+        for i in range(2):
+            corners = self._corners[i]
+            sole = self._sole_frames[i]
             n = 3 * corners.shape[1]
-            self._Jc[k:k + n] = plant.CalcJacobianTranslationalVelocity(
-                ctx, kV, foot, corners, W, W)
+            Jc[k:k + n] = plant.CalcJacobianTranslationalVelocity(
+                ctx, kV, self._foot_frames[i], corners, W, W)
             k += n
-            J = plant.CalcJacobianSpatialVelocity(ctx, kV, sole, self._zero3, W, W)
-            bias = plant.CalcBiasSpatialAcceleration(ctx, kV, sole, self._zero3, W, W).get_coeffs()
+            J = plant.CalcJacobianSpatialVelocity(ctx, kV, sole, zero3, W, W)
+            bias = plant.CalcBiasSpatialAcceleration(ctx, kV, sole, zero3, W, W).get_coeffs()
             V = J @ v
-            rows = slice(6 * i, 6 * i + 6)
-            trows = slice(6 + 6 * i, 12 + 6 * i)
-            self._foot_J[rows] = J
-            task_J[trows] = J
+            r0 = 6 * i
+            foot_J[r0:r0 + 6] = J
+            t0_ = 6 + r0
             if contact[i]:
-                self._foot_rhs[rows] = -p.stance_kd * V - bias
-                task_w[trows] = 0.0
-                task_rhs[trows] = 0.0
+                foot_rhs[r0:r0 + 6] = -p.stance_kd * V - bias
+                task_w[t0_:t0_ + 6] = 0.0
             else:
                 X = sole.CalcPoseInWorld(ctx)
                 ref = foot_refs[10 * i:10 * i + 10]
@@ -342,18 +386,26 @@ class WholeBodyController(LeafSystem):
                 a_ang = orientation_pd(X.rotation().matrix(), V[:3],
                                        rpy_to_rotation((0.0, 0.0, ref[9])),
                                        p.swing_rot_kp, p.swing_rot_kd)
-                task_rhs[6 + 6 * i:9 + 6 * i] = a_ang - bias[:3]
-                task_rhs[9 + 6 * i:12 + 6 * i] = a_lin - bias[3:]
-                task_w[trows] = p.swing_weight
-                self._foot_rhs[rows] = 0.0
+                task_J[t0_:t0_ + 6] = J
+                task_rhs[t0_:t0_ + 3] = a_ang - bias[:3]
+                task_rhs[t0_ + 3:t0_ + 6] = a_lin - bias[3:]
+                task_w[t0_:t0_ + 6] = p.swing_weight
 
-        q = x[:self._nq]
-        v_joints = v[self.qp.joints]
-        posture_rhs = p.posture_kp * (self._q_nominal - q[self._q_index]) - p.posture_kd * v_joints
+        posture_rhs = p.posture_kp * (self._q_nominal - x[self._q_index]) \
+            - p.posture_kd * v[self.qp.joints]
         F_des = self.desired_contact_force(com, vrp_cmd, offset)
         t1 = time.perf_counter()
-        result = self.qp.solve(M, h, self._Jc, contact, self._foot_J, self._foot_rhs,
+        result = self.qp.solve(M, h, Jc, contact, foot_J, foot_rhs,
                                task_J, task_rhs, task_w, posture_rhs, F_des)
         if self.timings is not None:
             self.timings.append((t1 - t0, self.qp.t_assembly, self.qp.t_solve))
         return result
+
+    def _frame_orientation_task(self, frame, row, v, R_des, kp, kd):
+        plant, ctx, W = self._plant, self._ctx, self._world
+        kV = JacobianWrtVariable.kV
+        J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._zero3, W, W)[:3]
+        bias = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._zero3, W, W).rotational()
+        R = frame.CalcRotationMatrixInWorld(ctx).matrix()
+        self._task_J[row:row + 3] = J
+        self._task_rhs[row:row + 3] = orientation_pd(R, J @ v, R_des, kp, kd) - bias

@@ -1,0 +1,159 @@
+"""``build_walking_diagram``: the humanoid, its planner and controllers, wired into one Drake Diagram.
+
+The ``MakeHardwareStation`` idiom: a function from a :class:`~dcm_drake.scenarios.Scenario` to a
+``Diagram`` with named subsystems and exported ports, which the caller adds to its own builder
+(with loggers, visualisers, ...) or simulates directly::
+
+    plant --plant_state--> estimator --dcm--> dcm_tracking --vrp_cmd--> whole_body_controller
+      ^                                           ^  dcm_ref, vrp_ref          |  joint_torques
+      |                                       planner --contact_state, foot_refs, torso_rpy_ref-->
+      +------------------------------------------------------------------------+
+    pushes --spatial_forces--> plant
+
+Subsystems: ``plant``, ``scene_graph``, ``planner``, ``estimator``, ``dcm_tracking``,
+``whole_body_controller``, ``pushes``. Exported outputs: ``plant_state``, ``com``,
+``com_velocity``, ``dcm``, ``dcm_ref``, ``vrp_ref``, ``vrp_cmd``, ``com_ref``, ``contact_state``,
+``foot_refs``, ``joint_torques``, ``contact_force_cmd``, ``qp_failures``, ``push_force``,
+``contact_results``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.framework import DiagramBuilder
+
+from dcm_drake.method.preview import DcmTrajectory
+from dcm_drake.method.swing import SwingParams
+from dcm_drake.method.walking_plan import ContactPhase, Footstep, GaitTiming, WalkingPlan, plan_walk
+from dcm_drake.robot import HUMANOID, add_ground, add_humanoid, make_plant_config, standing_positions
+from dcm_drake.scenarios import Scenario
+from dcm_drake.systems.centroidal import CentroidalStateEstimator
+from dcm_drake.systems.dcm_tracking import DcmTrackingController
+from dcm_drake.systems.planner import DcmPlanner
+from dcm_drake.systems.pushes import ExternalPushes
+from dcm_drake.systems.whole_body_controller import WholeBodyController
+
+CONTROL_PERIOD = 1e-3  # s: the planner and whole-body controller update at 1 kHz
+
+
+def initial_feet(plant, q0) -> dict:
+    """``{'left': Footstep, 'right': Footstep}`` of the sole frames at the plant positions ``q0``."""
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q0)
+    feet = {}
+    for side, key in (("left", "l"), ("right", "r")):
+        pose = plant.GetFrameByName(HUMANOID.sole_frame_names[key]).CalcPoseInWorld(context)
+        rotation = pose.rotation().matrix()
+        feet[side] = Footstep(side, pose.translation(), float(np.arctan2(rotation[1, 0], rotation[0, 0])))
+    return feet
+
+
+def standing_plan(feet: dict, dz_vrp: float, duration_s: float = 1.0) -> WalkingPlan:
+    """A plan that stands still: VRP and DCM at rest ``dz_vrp`` above the middle of the feet."""
+    vrp = 0.5 * (feet["left"].position + feet["right"].position) + [0.0, 0.0, dz_vrp]
+    trajectory = DcmTrajectory([vrp, vrp], [duration_s], np.sqrt(dz_vrp / 9.81), order=5)
+    schedule = (ContactPhase(0.0, duration_s, "double"),)
+    return WalkingPlan(trajectory, (), dict(feet), dict(feet), schedule, GaitTiming(), dz_vrp)
+
+
+def make_walking_plan(scenario: Scenario, feet: dict) -> WalkingPlan:
+    """The scenario's :class:`WalkingPlan`, starting from where the feet stand."""
+    walking, dz_vrp = scenario.walking, scenario.controller.dz_vrp
+    if walking.n_steps == 0:
+        return standing_plan(feet, dz_vrp)
+    start = 0.5 * (feet["left"].position + feet["right"].position)
+    timing = GaitTiming(
+        walking.single_support_s, walking.double_support_s, walking.initial_transfer_s, walking.final_transfer_s
+    )
+    return plan_walk(
+        walking.n_steps,
+        step_length=walking.step_length,
+        step_width=float(np.linalg.norm(feet["left"].position[:2] - feet["right"].position[:2])),
+        step_height=walking.step_height,
+        turn_per_step=walking.turn_per_step,
+        lateral_step=walking.lateral_step,
+        timing=timing,
+        order=walking.order,
+        dz_vrp=dz_vrp,
+        first_swing=walking.first_swing or None,
+        start_position=start,
+        start_yaw=0.5 * (feet["left"].yaw + feet["right"].yaw),
+        ss_vrp_travel=walking.ss_vrp_travel,
+    )
+
+
+def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: MultibodyPlantConfig | None = None):
+    """Builds the scenario's Diagram (see the module docstring); the plant starts standing.
+
+    Args:
+        scenario: what to simulate.
+        meshcat: a ``pydrake.geometry.Meshcat`` to visualise in (None: no visualisation).
+        plant_config: overrides :func:`dcm_drake.robot.make_plant_config`.
+    """
+    from pydrake.multibody.plant import AddMultibodyPlant
+
+    scenario.validate()
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(plant_config or make_plant_config(), builder)
+    instance = add_humanoid(plant)
+    add_ground(plant, friction=scenario.friction)
+    plant.Finalize()
+    q0 = standing_positions(plant, instance)
+    plant.SetDefaultPositions(q0)
+
+    b = scenario.controller.b
+    plan = make_walking_plan(scenario, initial_feet(plant, q0))
+    swing = SwingParams(scenario.walking.swing_apex_m, scenario.walking.swing_lift_s)
+    planner = builder.AddNamedSystem(
+        "planner", DcmPlanner(plan, swing, period=CONTROL_PERIOD, start_time_s=scenario.walking.start_s)
+    )
+    estimator = builder.AddNamedSystem("estimator", CentroidalStateEstimator(plant, b))
+    tracking = builder.AddNamedSystem("dcm_tracking", DcmTrackingController(b, scenario.controller.k_xi))
+    params = dataclasses.replace(scenario.controller.whole_body, b=b)
+    controller = builder.AddNamedSystem(
+        "whole_body_controller", WholeBodyController(plant, params, period=CONTROL_PERIOD)
+    )
+    pushes = builder.AddNamedSystem("pushes", ExternalPushes(plant, scenario.pushes))
+
+    state = plant.get_state_output_port()
+    for system in (estimator, controller, pushes):
+        builder.Connect(state, system.GetInputPort("plant_state"))
+    builder.Connect(estimator.GetOutputPort("dcm"), tracking.GetInputPort("dcm"))
+    for name in ("dcm_ref", "vrp_ref"):
+        builder.Connect(planner.GetOutputPort(name), tracking.GetInputPort(name))
+    builder.Connect(tracking.GetOutputPort("vrp_cmd"), controller.GetInputPort("vrp_cmd"))
+    for name in ("contact_state", "foot_refs", "torso_rpy_ref"):
+        builder.Connect(planner.GetOutputPort(name), controller.GetInputPort(name))
+    builder.Connect(controller.GetOutputPort("joint_torques"), plant.get_actuation_input_port())
+    builder.Connect(pushes.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
+
+    exports = {
+        "plant_state": state,
+        "com": estimator.GetOutputPort("com"),
+        "com_velocity": estimator.GetOutputPort("com_velocity"),
+        "dcm": estimator.GetOutputPort("dcm"),
+        "dcm_ref": planner.GetOutputPort("dcm_ref"),
+        "vrp_ref": planner.GetOutputPort("vrp_ref"),
+        "com_ref": planner.GetOutputPort("com_ref"),
+        "vrp_cmd": tracking.GetOutputPort("vrp_cmd"),
+        "contact_state": planner.GetOutputPort("contact_state"),
+        "foot_refs": planner.GetOutputPort("foot_refs"),
+        "joint_torques": controller.GetOutputPort("joint_torques"),
+        "contact_force_cmd": controller.GetOutputPort("contact_force_cmd"),
+        "qp_failures": controller.GetOutputPort("qp_failures"),
+        "push_force": pushes.GetOutputPort("total_force"),
+        "contact_results": plant.get_contact_results_output_port(),
+    }
+    for name, port in exports.items():
+        builder.ExportOutput(port, name)
+
+    if meshcat is not None:
+        from pydrake.visualization import AddDefaultVisualization
+
+        AddDefaultVisualization(builder, meshcat)
+    diagram = builder.Build()
+    diagram.set_name(f"walking_diagram[{scenario.name}]")
+    return diagram

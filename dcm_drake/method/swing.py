@@ -1,0 +1,100 @@
+"""Swing-foot reference: smooth lift-off and touchdown between two sole poses. Pure numpy.
+
+Beyond the paper (which leaves swing trajectories to the implementation). The sole moves from
+``start`` to ``target`` (each ``(x, y, z, yaw)``) in ``duration`` seconds; position, velocity and
+acceleration are zero-velocity, zero-acceleration at both ends (quintic blends), and the sole rises
+by ``apex_height`` above the straight line between the two heights:
+
+- ``lift_s = 0``: a single arc, height ``apex_height * 64 s^3 (1 - s)^3`` (peak 1 at s = 1/2);
+- ``lift_s > 0``: lift vertically for ``lift_s``, travel horizontally at the apex height, lower for
+  ``lift_s`` (used to hold a foot up, e.g. standing on one leg).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+
+def _quintic(s: float) -> tuple[float, float, float]:
+    """Smoothstep 10 s^3 - 15 s^4 + 6 s^5 on [0, 1] and its first two derivatives (in s)."""
+    s = min(max(s, 0.0), 1.0)
+    return (
+        s * s * s * (10.0 + s * (-15.0 + 6.0 * s)),
+        30.0 * s * s * (1.0 - s) * (1.0 - s),
+        60.0 * s * (1.0 - s) * (1.0 - 2.0 * s),
+    )
+
+
+def _bump(s: float) -> tuple[float, float, float]:
+    """64 s^3 (1 - s)^3 on [0, 1] (peak 1 at s = 1/2, flat to second order at both ends), derivatives."""
+    s = min(max(s, 0.0), 1.0)
+    u = 1.0 - s
+    return (
+        64.0 * s**3 * u**3,
+        192.0 * s * s * u * u * (u - s),
+        384.0 * s * u * (u * u - 3.0 * s * u + s * s),
+    )
+
+
+@dataclasses.dataclass
+class SwingParams:
+    """Shape of the swing-foot reference.
+
+    Args:
+        apex_height_m: how far the sole rises above the line between its start and target heights.
+        lift_s: if > 0, lift vertically for this long (and lower as long at the end), holding the
+            apex height in between; 0 gives a single smooth arc.
+    """
+
+    apex_height_m: float = 0.06
+    lift_s: float = 0.0
+
+    def __post_init__(self):
+        if not (math.isfinite(self.apex_height_m) and self.apex_height_m >= 0.0):
+            raise ValueError(f"SwingParams.apex_height_m must be finite and >= 0, got {self.apex_height_m}")
+        if not (math.isfinite(self.lift_s) and self.lift_s >= 0.0):
+            raise ValueError(f"SwingParams.lift_s must be finite and >= 0, got {self.lift_s}")
+
+
+def swing_reference(start, target, duration: float, t: float, params: SwingParams):
+    """Sole reference at time ``t`` in ``[0, duration]`` (clamped) of a swing.
+
+    Args:
+        start, target: ``(x, y, z, yaw)`` sole poses [m, rad].
+        duration: swing duration [s] (> 0, and > 2 lift_s when lifting vertically).
+
+    Returns:
+        ``(position (3,), velocity (3,), acceleration (3,), yaw)`` in world coordinates.
+    """
+    if not duration > 0.0:
+        raise ValueError(f"swing duration must be positive, got {duration}")
+    lift = params.lift_s
+    if 2.0 * lift >= duration:
+        raise ValueError(f"swing lift_s {lift} leaves no time to travel in a {duration} s swing")
+    t = min(max(float(t), 0.0), duration)
+    travel_time = duration - 2.0 * lift
+    q, dq, ddq = _quintic((t - lift) / travel_time)
+    dq, ddq = dq / travel_time, ddq / travel_time**2
+    if lift > 0.0:
+        if t < lift:
+            h, dh, ddh = _quintic(t / lift)
+        else:
+            h, dh, ddh = _quintic((duration - t) / lift)
+            dh = -dh
+        dh, ddh = dh / lift, ddh / lift**2
+    else:
+        h, dh, ddh = _bump(t / duration)
+        dh, ddh = dh / duration, ddh / duration**2
+    p0, p1 = np.asarray(start[:3], dtype=float), np.asarray(target[:3], dtype=float)
+    delta = p1 - p0
+    up = np.array([0.0, 0.0, params.apex_height_m])
+    yaw_change = math.remainder(target[3] - start[3], math.tau)
+    return (
+        p0 + q * delta + h * up,
+        dq * delta + dh * up,
+        ddq * delta + ddh * up,
+        start[3] + q * yaw_change,
+    )

@@ -1,0 +1,27 @@
+"""The DCM tracking law (24). Pure numpy.
+
+    v = v_ref(t) + (I + K_xi b) (xi - xi_ref(t))                                   (24)
+
+With it, the DCM error ``xi - xi_ref`` obeys ``d/dt (xi - xi_ref) = -K_xi (xi - xi_ref)`` (from (3)):
+it decays at rate ``K_xi`` [1/s]. ``K_xi`` is a scalar or a per-axis 3-vector (a diagonal gain).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def check_gain(k_xi) -> np.ndarray:
+    """The DCM gain as a (3,) array; raises ValueError unless finite and positive (stable)."""
+    k = np.asarray(k_xi, dtype=float)
+    if k.shape not in ((), (3,)):
+        raise ValueError(f"the DCM gain k_xi must be a scalar or a 3-vector, got shape {k.shape}")
+    k = np.broadcast_to(k, (3,)).copy()
+    if not (np.all(np.isfinite(k)) and np.all(k > 0.0)):
+        raise ValueError(f"the DCM gain k_xi must be finite and positive per axis, got {k_xi!r}")
+    return k
+
+
+def dcm_tracking_law(vrp_ref, dcm_ref, dcm, k_xi, b: float) -> np.ndarray:
+    """Commanded VRP of (24) [m] for the measured DCM ``dcm`` and the references."""
+    return np.asarray(vrp_ref) + (1.0 + np.asarray(k_xi) * b) * (np.asarray(dcm) - np.asarray(dcm_ref))

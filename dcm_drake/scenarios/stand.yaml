@@ -1,0 +1,3 @@
+# Quiet standing for 10 s.
+name: stand
+duration_s: 10.0

@@ -1,0 +1,63 @@
+"""``ExternalPushes``: scheduled external forces on bodies, for the plant's applied-force input."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.framework import LeafSystem
+
+
+class ExternalPushes(LeafSystem):
+    """Applies each push (``body``, ``start_s``, ``duration_s``, ``force_N``, ``ramp_s``) at its body's
+    origin, through ``ExternallyAppliedSpatialForce`` (a function of time only).
+
+    Output ports: ``spatial_forces`` (abstract, to ``plant.get_applied_spatial_force_input_port()``)
+    and ``total_force`` (3: the sum of the forces now applied, world frame [N], for logs and
+    visualisation) and ``force_on_body`` (6 per push: application point (body origin, world) and
+    force), for drawing arrows.
+    """
+
+    def __init__(self, plant, pushes):
+        super().__init__()
+        self._pushes = list(pushes)
+        for push in self._pushes:
+            push.validate()
+            if not plant.HasBodyNamed(push.body):
+                raise ValueError(f"push on unknown body {push.body!r}")
+        self._plant = plant
+        self._bodies = [plant.GetBodyByName(push.body) for push in self._pushes]
+        self._plant_context = plant.CreateDefaultContext()
+        self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
+        self.DeclareAbstractOutputPort(
+            "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]), self._calc_spatial
+        )
+        self.DeclareVectorOutputPort("total_force", 3, self._calc_total)
+        self.DeclareVectorOutputPort("force_on_body", 6 * max(len(self._pushes), 1), self._calc_arrows)
+
+    def forces_at(self, t: float) -> list[np.ndarray]:
+        """Each push's force vector [N] at time ``t``."""
+        return [push.scale(t) * np.asarray(push.force_N, dtype=float) for push in self._pushes]
+
+    def _calc_spatial(self, context, output):
+        forces = []
+        for body, force in zip(self._bodies, self.forces_at(context.get_time())):
+            applied = ExternallyAppliedSpatialForce()
+            applied.body_index = body.index()
+            applied.p_BoBq_B = np.zeros(3)
+            applied.F_Bq_W = SpatialForce(np.zeros(3), force)
+            forces.append(applied)
+        output.set_value(forces)
+
+    def _calc_total(self, context, output):
+        output.SetFromVector(sum(self.forces_at(context.get_time()), np.zeros(3)))
+
+    def _calc_arrows(self, context, output):
+        values = np.zeros(output.size())
+        if self._pushes:
+            self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
+            for i, (body, force) in enumerate(zip(self._bodies, self.forces_at(context.get_time()))):
+                origin = self._plant.EvalBodyPoseInWorld(self._plant_context, body).translation()
+                values[6 * i : 6 * i + 6] = np.concatenate([origin, force])
+        output.SetFromVector(values)

@@ -1,0 +1,46 @@
+"""Swing-foot references: end conditions, apex, and derivatives against finite differences."""
+
+import numpy as np
+import pytest
+
+from dcm_drake.method.swing import SwingParams, swing_reference
+
+START, TARGET = (0.0, -0.1, 0.0, 0.0), (0.5, -0.12, 0.1, 0.3)
+
+
+@pytest.mark.parametrize("params", [SwingParams(0.06, 0.0), SwingParams(0.05, 0.4)])
+def test_ends_at_rest_and_derivatives_match_finite_differences(params):
+    T = 1.2
+    p0, v0, a0, yaw0 = swing_reference(START, TARGET, T, 0.0, params)
+    p1, v1, a1, yaw1 = swing_reference(START, TARGET, T, T, params)
+    np.testing.assert_allclose(p0, START[:3], atol=1e-12)
+    np.testing.assert_allclose(p1, TARGET[:3], atol=1e-12)
+    for v in (v0, v1, a0, a1):
+        np.testing.assert_allclose(v, 0.0, atol=1e-9)
+    assert yaw0 == pytest.approx(0.0) and yaw1 == pytest.approx(0.3)
+    h = 1e-6
+    for t in np.linspace(0.01, T - 0.01, 37):
+        p, v, a, _ = swing_reference(START, TARGET, T, t, params)
+        pp, vp, _, _ = swing_reference(START, TARGET, T, t + h, params)
+        pm, vm, _, _ = swing_reference(START, TARGET, T, t - h, params)
+        np.testing.assert_allclose(v, (pp - pm) / (2 * h), atol=1e-5)
+        np.testing.assert_allclose(a, (vp - vm) / (2 * h), atol=1e-4)
+
+
+def test_apex_and_plateau():
+    arc = SwingParams(apex_height_m=0.06)
+    mid = swing_reference(START, TARGET, 1.0, 0.5, arc)[0]
+    assert mid[2] == pytest.approx(0.05 + 0.06)  # halfway up the step plus the apex
+    hold = SwingParams(apex_height_m=0.05, lift_s=1.0)
+    start = (0.0, -0.1, 0.0, 0.0)
+    heights = [swing_reference(start, start, 7.0, t, hold)[0][2] for t in np.linspace(1.0, 6.0, 11)]
+    np.testing.assert_allclose(heights, 0.05, atol=1e-12)
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="apex_height_m"):
+        SwingParams(apex_height_m=-0.1)
+    with pytest.raises(ValueError, match="positive"):
+        swing_reference(START, TARGET, 0.0, 0.0, SwingParams())
+    with pytest.raises(ValueError, match="lift_s"):
+        swing_reference(START, TARGET, 1.0, 0.0, SwingParams(lift_s=0.6))
