@@ -17,7 +17,19 @@ from dcm_drake.method.walking_plan import (
     plan_walk,
 )
 
-_LAZY = {"DcmPlanner": "dcm_drake.systems.planner"}
+_LAZY = {
+    "DcmPlanner": "dcm_drake.systems.planner",
+    "WholeBodyController": "dcm_drake.systems.whole_body_controller",
+    "WholeBodyControllerParams": "dcm_drake.systems.whole_body_controller",
+    "CentroidalStateEstimator": "dcm_drake.systems.centroidal",
+    "DcmTrackingController": "dcm_drake.systems.dcm_tracking",
+    "ExternalPushes": "dcm_drake.systems.pushes",
+    "build_walking_diagram": "dcm_drake.diagram",
+    "Scenario": "dcm_drake.scenarios",
+    "Push": "dcm_drake.scenarios",
+    "load_scenario": "dcm_drake.scenarios",
+    "simulate": "dcm_drake.simulation",
+}
 
 __all__ = [
     "ContactPhase",

@@ -27,8 +27,20 @@ from pydrake.systems.framework import DiagramBuilder
 
 from dcm_drake.method.preview import DcmTrajectory
 from dcm_drake.method.swing import SwingParams
-from dcm_drake.method.walking_plan import ContactPhase, Footstep, GaitTiming, WalkingPlan, plan_walk
-from dcm_drake.robot import HUMANOID, add_ground, add_humanoid, make_plant_config, standing_positions
+from dcm_drake.method.walking_plan import (
+    ContactPhase,
+    Footstep,
+    GaitTiming,
+    WalkingPlan,
+    plan_walk,
+)
+from dcm_drake.robot import (
+    HUMANOID,
+    add_ground,
+    add_humanoid,
+    make_plant_config,
+    standing_positions,
+)
 from dcm_drake.scenarios import Scenario
 from dcm_drake.systems.centroidal import CentroidalStateEstimator
 from dcm_drake.systems.dcm_tracking import DcmTrackingController

@@ -50,6 +50,7 @@ class SimulationResult:
     fall_time_s: float | None
     wall_time_s: float
     plant: object = dataclasses.field(repr=False, default=None)
+    plan: object = dataclasses.field(repr=False, default=None)  # the WalkingPlan the planner served
 
     @property
     def simulated_s(self) -> float:
@@ -114,4 +115,5 @@ def simulate(scenario: Scenario, duration_s: float | None = None, meshcat=None, 
     context = simulator.get_context()
     logs = {name: logger.FindLog(context).data().T.copy() for name, logger in loggers.items()}
     times = loggers["com"].FindLog(context).sample_times().copy()
-    return SimulationResult(scenario, times, logs, bool(fall), fall[0] if fall else None, wall, plant)
+    plan = walking.GetSubsystemByName("planner").plan
+    return SimulationResult(scenario, times, logs, bool(fall), fall[0] if fall else None, wall, plant, plan)

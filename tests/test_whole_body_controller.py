@@ -12,6 +12,7 @@ import pytest
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
@@ -192,3 +193,321 @@ class Rig:
             times.append(t)
             samples.append(self.observe())
         return np.array(times), samples
+
+
+def standing_inputs(com, soles):
+    refs = np.zeros(20)
+    for i in range(2):
+        refs[10 * i:10 * i + 3] = soles[i]
+    return refs
+
+
+# ---------------------------------------------------------------------------------------------
+# Pure helpers.
+
+def test_rotation_log_inverts_rpy():
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        axis = rng.standard_normal(3)
+        axis /= np.linalg.norm(axis)
+        angle = rng.uniform(0.0, math.pi - 1e-3)
+        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+        R = np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
+        np.testing.assert_allclose(rotation_log(R), angle * axis, atol=1e-7)
+    # Near pi the axis is still recovered (up to the sign that pi makes irrelevant).
+    R = np.diag([1.0, -1.0, -1.0])
+    np.testing.assert_allclose(np.abs(rotation_log(R)), [math.pi, 0, 0], atol=1e-9)
+    # Drake's convention.
+    from pydrake.math import RollPitchYaw
+    rpy = [0.3, -0.2, 1.1]
+    np.testing.assert_allclose(rpy_to_rotation(rpy), RollPitchYaw(rpy).ToRotationMatrix().matrix(),
+                               atol=1e-12)
+
+
+# ---------------------------------------------------------------------------------------------
+# Construction.
+
+def test_ports_and_sizes():
+    plant, *_ = standing_reference()
+    c = WholeBodyController(plant)
+    sizes = {c.get_input_port(i).get_name(): c.get_input_port(i).size()
+             for i in range(c.num_input_ports())}
+    assert sizes == {"plant_state": plant.num_multibody_states(), "vrp_cmd": 3,
+                     "contact_force_offset": 3, "contact_state": 2, "foot_refs": 20,
+                     "torso_rpy_ref": 3}
+    outputs = {c.get_output_port(i).get_name(): c.get_output_port(i).size()
+               for i in range(c.num_output_ports())}
+    assert outputs == {"joint_torques": 19, "contact_force_cmd": 3, "qp_failures": 1}
+
+
+def test_bad_arguments_raise():
+    plant, *_ = standing_reference()
+    with pytest.raises(ValueError, match="period"):
+        WholeBodyController(plant, period=0.0)
+    with pytest.raises(ValueError, match="period"):
+        WholeBodyController(plant, period=-1e-3)
+    with pytest.raises(ValueError, match="swing_kp"):
+        WholeBodyController(plant, replace(PARAMS, swing_kp=-1.0))
+    with pytest.raises(ValueError, match="torque_limit_fraction"):
+        WholeBodyController(plant, replace(PARAMS, torque_limit_fraction=1.5))
+    with pytest.raises(ValueError, match="b must be > 0"):
+        WholeBodyController(plant, replace(PARAMS, b=0.0))
+    with pytest.raises(ValueError, match="pelvis_weight must be finite"):
+        WholeBodyController(plant, replace(PARAMS, pelvis_weight=float("nan")))
+    info = replace(HUMANOID, actuated_joint_names=HUMANOID.actuated_joint_names[:-1])
+    with pytest.raises(ValueError, match="actuated_joint_names"):
+        WholeBodyController(plant, info=info)
+    from pydrake.multibody.plant import MultibodyPlant
+    with pytest.raises(ValueError, match="finalized"):
+        WholeBodyController(MultibodyPlant(1e-3))
+
+
+def test_params_load_from_yaml():
+    from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+    loaded = yaml_load_typed(schema=WholeBodyControllerParams, data="swing_kp: 300.0\n")
+    assert loaded.swing_kp == 300.0 and loaded.b == PARAMS.b
+    assert yaml_load_typed(schema=WholeBodyControllerParams,
+                           data=yaml_dump_typed(PARAMS)) == PARAMS
+
+
+# ---------------------------------------------------------------------------------------------
+# 1. Isolation: one update at the static standing state.
+
+def isolated_controller(params=PARAMS, state=None, vrp=None):
+    """Controller in a diagram with constant inputs; returns (controller, root context, ...)."""
+    plant, instance, q0, com, soles = standing_reference()
+    builder = DiagramBuilder()
+    plant2, _, _ = build_plant(builder)
+    c = builder.AddSystem(WholeBodyController(plant2, params))
+    x0 = np.r_[q0, np.zeros(plant.num_velocities())] if state is None else state
+    sources = {
+        "plant_state": x0,
+        "vrp_cmd": com if vrp is None else vrp,
+        "contact_state": np.ones(2),
+        "foot_refs": standing_inputs(com, soles),
+    }
+    for name, value in sources.items():
+        src = builder.AddSystem(ConstantVectorSource(value))
+        builder.Connect(src.get_output_port(), c.GetInputPort(name))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    return c, diagram, context, plant2, com, soles
+
+
+def test_static_standing_single_update():
+    c, diagram, context, plant, com, soles = isolated_controller()
+    ctx = c.GetMyContextFromRoot(context)
+    updated = c.EvalUniquePeriodicDiscreteUpdate(ctx)
+    tau = updated.get_vector(0).value()
+    force_cmd = updated.get_vector(1).value()
+    result = c.last_result
+    assert result.success
+    weight = c.mass * 9.81
+    np.testing.assert_allclose(result.force_sum, [0, 0, weight], atol=0.01 * weight)
+    np.testing.assert_allclose(force_cmd, result.force_sum)
+    # Floating-base accelerations ~ 0 (angular rad/s^2, linear m/s^2).
+    assert np.max(np.abs(result.vdot[:6])) < 1e-3
+    assert np.all(np.isfinite(tau))
+    assert np.all(np.abs(tau) <= PARAMS.torque_limit_fraction * c.torque_limits + 1e-9)
+    assert updated.get_vector(2).value()[0] == 0
+    # The ankles carry the CoM offset: not all torques are zero, but they are modest.
+    assert np.max(np.abs(tau)) < 50.0
+    # Each foot's CoP (in its foot frame) inside the sole; forces within the QP's pyramid.
+    for i, side in enumerate(SIDES):
+        f = result.forces[4 * i:4 * i + 4]
+        assert np.all(f[:, 2] >= PARAMS.min_normal_force - 1e-6)
+        assert np.all(np.abs(f[:, :2]) <= PARAMS.friction_coefficient * f[:, 2:3] + 1e-6)
+        corners = HUMANOID.sole_corners[side]
+        cop = f[:, 2] @ corners / f[:, 2].sum()
+        centre = np.asarray(HUMANOID.p_foot_sole)
+        assert abs(cop[0] - centre[0]) < HUMANOID.sole_half_length
+        assert abs(cop[1] - centre[1]) < HUMANOID.sole_half_width
+    # The torques reproduce the QP's accelerations through the plant's own dynamics.
+    plant_ctx = plant.CreateDefaultContext()
+    plant.SetPositionsAndVelocities(plant_ctx, c.GetInputPort("plant_state").Eval(ctx))
+    M = plant.CalcMassMatrix(plant_ctx)
+    h = plant.CalcBiasTerm(plant_ctx) - plant.CalcGravityGeneralizedForces(plant_ctx)
+    Jc = np.vstack([plant.CalcJacobianTranslationalVelocity(
+        plant_ctx, JacobianWrtVariable.kV,
+        plant.GetBodyByName(HUMANOID.foot_body_names[s]).body_frame(),
+        HUMANOID.sole_corners[s].T, plant.world_frame(), plant.world_frame()) for s in SIDES])
+    residual = M @ result.vdot + h - plant.MakeActuationMatrix() @ tau - Jc.T @ result.forces.ravel()
+    assert np.max(np.abs(residual)) < 1e-6
+
+
+def test_reduced_qp_matches_full_qp():
+    """The eliminated QP gives the optimum of the full (f, vdot) problem, solved here directly."""
+    import daqp
+    plant, instance, q0, com, soles = standing_reference()
+    c = WholeBodyController(plant)
+    rng = np.random.default_rng(3)
+    x = np.r_[q0, 0.05 * rng.standard_normal(plant.num_velocities())]
+    x[7:plant.num_positions()] += 0.02 * rng.standard_normal(plant.num_positions() - 7)
+    refs = standing_inputs(com, soles)
+    refs[12] += 0.03
+    for contact in ([True, True], [True, False]):
+        r = c.solve_qp(x, com + [0.01, -0.02, 0.0], np.zeros(3), contact, refs, [0.0, 0.05, 0.1])
+        assert r.success
+        qp, nf, nv = c.qp, c.qp.nf, c.qp.nv
+        # Full problem in x = [f (24), vdot (25)].
+        H = np.zeros((nf + nv, nf + nv))
+        g = np.zeros(nf + nv)
+        S = np.tile(np.eye(3), (1, qp.nc))
+        H[:nf, :nf] = PARAMS.force_sum_weight * S.T @ S + PARAMS.force_regularization * np.eye(nf)
+        g[:nf] = -PARAMS.force_sum_weight * S.T @ c.desired_contact_force(
+            plant.CalcCenterOfMassPositionInWorld(c._ctx), com + [0.01, -0.02, 0.0])
+        WJ = c._task_w[:, None] * c._task_J
+        H[nf:, nf:] = qp._H_vv_const + c._task_J.T @ WJ
+        g[nf:] = -c._task_rhs @ WJ
+        M = plant.CalcMassMatrix(c._ctx)
+        h = (plant.CalcBiasTerm(c._ctx) - plant.CalcGravityGeneralizedForces(c._ctx)
+             + c._damping * x[plant.num_positions():])
+        v = x[plant.num_positions():]
+        g[nf + qp.joints] -= qp._posture_w * (
+            PARAMS.posture_kp * (c._q_nominal - x[c._q_index]) - PARAMS.posture_kd * v[qp.joints])
+        rows, lo, hi = [], [], []
+        def add(row, low, high):
+            rows.append(row); lo.append(low); hi.append(high)
+        for i in range(6):
+            add(np.r_[-c._Jc[:, i], M[i]], -h[i], -h[i])
+        for foot in range(2):
+            for k in range(6):
+                if contact[foot]:
+                    b = c._foot_rhs[6 * foot + k]
+                    add(np.r_[np.zeros(nf), c._foot_J[6 * foot + k]], b, b)
+        for j, (vi, lim) in enumerate(zip(qp.act, qp.tau_limits)):
+            add(np.r_[-c._Jc[:, vi], M[vi]], -lim - h[vi], lim - h[vi])
+        for p in range(qp.nc):
+            for axis in (0, 1):
+                for sign in (1.0, -1.0):
+                    row = np.zeros(nf + nv)
+                    row[3 * p + axis], row[3 * p + 2] = sign, -PARAMS.friction_coefficient
+                    add(row, -1e30, 0.0)
+        n_eq_rows = 6 + 6 * sum(contact)
+        bl_s = np.full(nf, -1e30)
+        bu_s = np.full(nf, 1e30)
+        for p in range(qp.nc):
+            if contact[p // 4]:
+                bl_s[3 * p + 2] = PARAMS.min_normal_force
+            else:
+                bl_s[3 * p:3 * p + 3] = bu_s[3 * p:3 * p + 3] = 0.0
+        sense = np.zeros(nf + len(rows), dtype=np.int32)
+        sense[nf:nf + n_eq_rows] = 5
+        sense[:nf][bl_s == bu_s] = 5
+        xf, _, flag, _ = daqp.solve(H, g, np.array(rows), np.r_[bu_s, hi], np.r_[bl_s, lo], sense)
+        assert flag == 1
+        np.testing.assert_allclose(r.forces.ravel(), xf[:nf], atol=1e-4)
+        np.testing.assert_allclose(r.vdot, xf[nf:], atol=1e-5)
+
+
+# ---------------------------------------------------------------------------------------------
+# 2. Failures give the documented fallback.
+
+def test_nan_state_falls_back_to_damped_last_torques():
+    c, diagram, context, plant, com, soles = isolated_controller()
+    ctx = c.GetMyContextFromRoot(context)
+    good = c.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector(0).value().copy()
+    ctx.SetDiscreteState(0, good)
+    # Same controller, NaN state: a second diagram would rebuild; instead feed the state port.
+    bad_state = c.GetInputPort("plant_state").Eval(ctx).copy()
+    bad_state[5] = np.nan
+    c2, _, context2, _, _, _ = isolated_controller(state=bad_state)
+    ctx2 = c2.GetMyContextFromRoot(context2)
+    ctx2.SetDiscreteState(0, good)
+    updated = c2.EvalUniquePeriodicDiscreteUpdate(ctx2)
+    tau = updated.get_vector(0).value()
+    assert np.all(np.isfinite(tau))
+    np.testing.assert_allclose(tau, PARAMS.fallback_decay * good)
+    assert updated.get_vector(2).value()[0] == 1
+    # Non-finite held torques are replaced by zero, never propagated.
+    ctx2.SetDiscreteState(0, np.full(19, np.nan))
+    assert np.all(c2.EvalUniquePeriodicDiscreteUpdate(ctx2).get_vector(0).value() == 0.0)
+
+
+@pytest.mark.parametrize("bad, exitflag", [
+    # 500 N per point cannot be pushed with 1e-4 of the torque limits: infeasible.
+    (dict(torque_limit_fraction=1e-4, min_normal_force=500.0), -1),
+    (dict(max_iterations=1), -4),  # iteration limit
+])
+def test_failed_solve_falls_back(bad, exitflag):
+    params = replace(PARAMS, **bad)
+    c, diagram, context, plant, com, soles = isolated_controller(params)
+    ctx = c.GetMyContextFromRoot(context)
+    previous = np.linspace(-1.0, 1.0, 19)
+    ctx.SetDiscreteState(0, previous)
+    updated = c.EvalUniquePeriodicDiscreteUpdate(ctx)
+    assert not c.last_result.success and c.last_result.exitflag == exitflag
+    assert updated.get_vector(2).value()[0] == 1
+    np.testing.assert_allclose(updated.get_vector(0).value(), params.fallback_decay * previous)
+    # Counting goes on in simulation and the torques stay finite.
+    simulator = Simulator(diagram, context)
+    simulator.AdvanceTo(0.01)
+    if exitflag == -1:  # (the iteration-limit case may succeed from a warm start)
+        assert c.GetOutputPort("qp_failures").Eval(ctx)[0] >= 10
+    assert np.all(np.isfinite(c.GetOutputPort("joint_torques").Eval(ctx)))
+
+
+# ---------------------------------------------------------------------------------------------
+# 3-5. Closed loop with the inline DCM law (k_xi = 3 1/s).
+
+def report(name, **values):
+    """Prints measured numbers (visible with pytest -s) for the report."""
+    print(f"\n[{name}] " + ", ".join(f"{k}={v:.4g}" for k, v in values.items()))
+
+
+def test_stands_still_for_3_s():
+    rig = Rig()
+    _, samples = rig.run(3.0)
+    com = np.array([s["com"] for s in samples])
+    soles = np.array([s["soles"] for s in samples])
+    drift = np.max(np.linalg.norm(com[:, :2] - rig.com0[:2], axis=1))
+    feet = np.max(np.linalg.norm(soles - rig.soles0, axis=2))
+    report("stand", com_drift_mm=1e3 * drift, com_z_change_mm=1e3 * (com[-1, 2] - rig.com0[2]),
+           feet_motion_mm=1e3 * feet)
+    assert drift < 5e-3
+    assert abs(com[-1, 2] - rig.com0[2]) < 5e-3
+    assert feet < 1e-3
+    assert all(np.all(np.isfinite(s["tau"])) for s in samples)
+    assert samples[-1]["failures"] == 0
+
+
+def test_stands_on_one_leg_with_right_foot_raised():
+    """CoM moved over the left sole in 1.5 s, then the right foot released at 2 s and raised
+    5 cm (quintic, 1 s); then 3 s on one leg at the full height (until 6 s)."""
+    _, _, _, com0, soles0 = standing_reference()
+    rig = Rig(vrp_goal=soles0[0, :2], t_move=0.0, move_duration=1.5, t_release=2.0, lift=0.05)
+    times, samples = rig.run(6.0)
+    soles = np.array([s["soles"] for s in samples])
+    com = np.array([s["com"] for s in samples])
+    left_slide = np.max(np.linalg.norm(soles[:, 0] - rig.soles0[0], axis=1))
+    raised = times >= 3.0  # rise complete
+    lift = soles[raised, 1] - rig.soles0[1]
+    report("one leg", left_foot_motion_mm=1e3 * left_slide,
+           right_lift_min_mm=1e3 * lift[:, 2].min(), right_lift_max_mm=1e3 * lift[:, 2].max(),
+           right_xy_error_mm=1e3 * np.max(np.linalg.norm(lift[:, :2], axis=1)),
+           com_to_left_sole_xy_mm=1e3 * np.linalg.norm(com[-1, :2] - rig.soles0[0, :2]))
+    assert left_slide < 2e-3
+    assert np.all(np.abs(lift[:, 2] - 0.05) < 0.01)
+    assert np.max(np.linalg.norm(lift[:, :2], axis=1)) < 0.01
+    assert all(np.all(np.isfinite(s["tau"])) for s in samples)
+    assert samples[-1]["failures"] == 0
+
+
+@pytest.mark.parametrize("force", [[150.0, 0.0, 0.0], [0.0, 200.0, 0.0]],
+                         ids=["150N-forward", "200N-lateral"])
+def test_survives_push(force):
+    rig = Rig(push=(force, 0.5, 0.1))
+    _, samples = rig.run(3.0)
+    com = np.array([s["com"] for s in samples])
+    soles = np.array([s["soles"] for s in samples])
+    feet = np.max(np.linalg.norm(soles - rig.soles0, axis=2))
+    excursion = np.max(np.linalg.norm(com[:, :2] - rig.com0[:2], axis=1))
+    report(f"push {force}", feet_motion_mm=1e3 * feet, com_excursion_mm=1e3 * excursion,
+           com_final_error_mm=1e3 * np.linalg.norm(com[-1, :2] - rig.com0[:2]),
+           max_torque=max(np.abs(s["tau"]).max() for s in samples))
+    assert feet < 5e-3
+    # Back over the stance after the push, upright.
+    assert np.linalg.norm(com[-1, :2] - rig.com0[:2]) < 5e-3
+    assert abs(com[-1, 2] - rig.com0[2]) < 0.02
+    assert all(np.all(np.isfinite(s["tau"])) for s in samples)
+    assert samples[-1]["failures"] == 0

@@ -41,6 +41,14 @@ import numpy as np
 INF = 1e30
 
 
+def _as_slice(indices):
+    """A slice equal to the index array if it is contiguous (cheaper numpy views), else it."""
+    indices = np.asarray(indices, dtype=int)
+    if len(indices) and np.array_equal(indices, np.arange(indices[0], indices[0] + len(indices))):
+        return slice(int(indices[0]), int(indices[0]) + len(indices))
+    return indices
+
+
 @dataclass
 class QpResult:
     """One solve's outcome. On failure ``vdot``, ``forces`` and ``tau`` hold NaN."""
@@ -66,8 +74,8 @@ class _Configuration:
         self.stance = stance
         points = [p for i in stance for p in qp.foot_points[i]]
         self.nfs = nfs = 3 * len(points)
-        self.f_cols = np.array([3 * p + k for p in points for k in range(3)], dtype=int)
-        self.eq_foot_rows = np.array([6 * i + k for i in stance for k in range(6)], dtype=int)
+        self.f_cols = _as_slice([3 * p + k for p in points for k in range(3)])
+        self.eq_foot_rows = _as_slice([6 * i + k for i in stance for k in range(6)])
         u = list(qp.fb) + [j for i in stance for j in qp.foot_velocities[i]]
         if len(set(u)) != len(u):
             raise ValueError("feet share velocity indices with each other or the floating base")
@@ -146,6 +154,7 @@ class WholeBodyQp:
     ):
         self.nv = int(nv)
         self.fb = np.asarray(floating_velocity_indices, dtype=int)
+        self._fb = _as_slice(self.fb)
         self.act = np.asarray(actuated_velocity_indices, dtype=int)
         self.n_act = len(self.act)
         self.joints = np.setdiff1d(np.arange(self.nv), self.fb)
@@ -241,13 +250,14 @@ class WholeBodyQp:
         # Eliminate u = [floating base, stance legs]: K u = [J_b^T f - M_bo vdot_o - h_b; rhs].
         E = c.E
         n_fb = len(self.fb)
-        E[:n_fb] = M[self.fb]
+        fb = self._fb
+        E[:n_fb] = M[fb]
         E[n_fb:] = foot_J[c.eq_foot_rows]
         rhs = c.rhs
         Jc_s = Jc[c.f_cols]
-        rhs[:n_fb, :nfs] = Jc_s[:, self.fb].T
-        rhs[:, nfs:nz] = -E[:, c.o]
-        rhs[:n_fb, nz] = -h[self.fb]
+        rhs[:n_fb, :nfs] = Jc_s[:, fb].T
+        np.negative(E[:, c.o], out=rhs[:, nfs:nz])
+        np.negative(h[fb], out=rhs[:n_fb, nz])
         rhs[n_fb:, nz] = foot_rhs[c.eq_foot_rows]
         try:
             X = np.linalg.solve(E[:, c.u], rhs)
@@ -292,7 +302,7 @@ class WholeBodyQp:
             c.needs_setup = True
             return self._failed(exitflag, info.get("iterations", 0))
         forces = np.zeros(self.nf)
-        forces[c.f_cols] = z[:nfs]
+        forces[c.f_cols] = z[:nfs]  # (swinging feet stay 0)
         vdot = T @ z + t
         tau = A_tau @ z + tau_offset
         return QpResult(True, int(exitflag), int(info["iterations"]), vdot,

@@ -89,39 +89,50 @@ def derivative(coeffs: np.ndarray) -> np.ndarray:
 
 @functools.lru_cache(maxsize=None)
 def _order_constants(order: int):
-    """For Table I's ``f`` of this order: the s-derivative rows ``F^(j)``, j = 0 .. order, the
-    exponents ``0 .. order`` and the mask of even ``j`` (all fixed per order, so computed once)."""
+    """The per-order constants of :func:`phase_polynomials` (Table I fixes them; computed once).
+
+    With ``x = b/T``, ``b^j f^(j)(t) = sum_m F^(j)_m x^(m+j) b^-m t^m``, where ``F^(j)_m`` is the
+    ``s^m`` coefficient of the j-th s-derivative of Table I's ``F(s)``. Each polynomial of
+    POLYNOMIALS is ``b^-k sum_j w_j b^j f^(j)`` for fixed weights ``w_j`` and ``k`` (see below), so its
+    coefficient of ``t^m`` is ``b^-(m+k) sum_n G[m, n] x^n``: one product with the powers of ``x``.
+    Returns ``G`` transposed (7, n, m), the exponents ``-(m+k)`` (7, 1, m), and ``S`` (n, 2) with
+    ``sigma(0) = sum_j F^(j)(0) x^j`` and ``sigma(T) = sum_j F^(j)(1) x^j`` as its columns.
+    """
     rows, d = [], _TABLE_I_IN_S[order]
     for _ in range(order + 1):
-        rows.append(np.pad(d, (0, _TABLE_I_IN_S[order].size - d.size)))
+        rows.append(np.pad(d, (0, order + 1 - d.size)))
         d = derivative(d)
-    powers = np.arange(order + 1)
-    # Each polynomial of POLYNOMIALS is sum_j w_j b^-k (b/T)^j F^(j)(s), for these weights w (rows)
-    # and k (the time derivative's order, since d/dt = T^-1 d/ds): f = F^(0); f_dot = F^(1)/T;
-    # sigma_dot = (sigma - f)/b and rho_dot = (sigma - rho)/b (differentiating the sums shifts j).
-    j = powers
-    weights = np.array(
-        [j == 0, j == 1, j == 2, j >= 0, j >= 1, j % 2 == 0, j % 2 == 1], dtype=float
-    )
+    rows = np.array(rows)  # rows[j, m] = F^(j)_m
+    j = np.arange(order + 1)
+    # f = f^(0); f_dot = f^(1); f_ddot = f^(2); sigma (8) = sum_j b^j f^(j); sigma_dot = (sigma - f)/b;
+    # rho = sum_(j even) b^j f^(j); rho_dot = (sigma - rho)/b: the weights w_j and the k of b^-k.
+    weights = np.array([j == 0, j == 1, j == 2, j >= 0, j >= 1, j % 2 == 0, j % 2 == 1], dtype=float)
     k = np.array([0, 1, 2, 0, 1, 0, 1])
-    return np.array(rows), powers, weights[:, None, :], k
+    G = np.zeros((len(POLYNOMIALS), order + 1, order + 1))
+    for jj in range(order + 1):
+        for m in range(order + 1 - jj):
+            G[:, m, m + jj] = weights[:, jj] * rows[jj, m]
+    exponents = -(j[None, :] + k[:, None])[:, None, :].astype(float)  # float powers: faster in numpy
+    ends = np.column_stack([rows[:, 0], rows.sum(axis=1)])  # F^(j)(0), F^(j)(1)
+    return G.transpose(0, 2, 1).copy(), exponents, j.astype(float), ends
 
 
 def phase_polynomials(order: int, durations, b: float) -> PhasePolynomials:
     """Table I polynomials and the weights of (15) for phases of the given ``durations``.
 
-    Vectorised over phases: with ``s = t/T``, ``d^j f / dt^j = T^-j d^j F / ds^j``, so
-    ``sigma = sum_j (b/T)^j F^(j)(s)``: one small matrix product for all phases.
+    Vectorised over phases: with ``x = b/T`` every coefficient is a fixed polynomial in ``x``
+    (see ``_order_constants``), so all phases take one small matrix product. A walking plan
+    repeats a few durations only: pass those, and index the result per phase.
     """
     order, b = check_order(order), check_time_constant(b)
-    T = np.asarray(durations, dtype=float).reshape(-1, 1)
-    derivatives, powers, weights, k = _order_constants(order)
-    in_s = (weights * (b / T) ** powers) @ derivatives  # (7, n_phi, order + 1)
-    in_s /= (b ** k)[:, None, None]
-    sigma_start, sigma_end = in_s[3, :, 0], in_s[3].sum(axis=1)  # s = 0 and s = 1
-    gamma0 = np.exp(-T[:, 0] / b)
+    T = np.asarray(durations, dtype=float)
+    G_t, exponents, powers, ends = _order_constants(order)
+    x_powers = (b / T)[:, None] ** powers  # (n_phi, order + 1)
+    polynomials = (x_powers @ G_t) * b**exponents  # (7, n_phi, order + 1)
+    sigma_start, sigma_end = (x_powers @ ends).T  # sigma at t = 0 and t = T
+    gamma0 = np.exp(-T / b)
     return PhasePolynomials(
-        polynomials=in_s * T**-powers,  # s^k = t^k / T^k
+        polynomials=polynomials,
         sigma_end=sigma_end,
         alpha0=1.0 - sigma_start - gamma0 * (1.0 - sigma_end),
         beta0=sigma_start - gamma0 * sigma_end,

@@ -54,9 +54,9 @@ class DcmPlanner(LeafSystem):
             raise ValueError(f"start_time_s must be finite, got {start_time_s}")
         self._plan, self._swing = plan, swing or SwingParams()
         self._period, self._start_time_s = float(period), float(start_time_s)
-        # Where each foot stands (or lands) during each contact phase, looked up by bisection.
+        # Per contact phase (looked up by bisection): what stays constant through the phase.
         self._phase_starts = [phase.start_s for phase in plan.contact_schedule]
-        self._feet = [plan.feet_at(phase.start_s) for phase in plan.contact_schedule]
+        self._phase_outputs = [self._constant_outputs(phase) for phase in plan.contact_schedule]
         self._state_index = {}
         for name, value in self.sample(0.0).items():
             self._state_index[name] = self.DeclareDiscreteState(BasicVector(value))
@@ -67,32 +67,47 @@ class DcmPlanner(LeafSystem):
     def plan(self) -> WalkingPlan:
         return self._plan
 
+    def _constant_outputs(self, phase):
+        """Outputs constant through a contact phase: contact state, foot targets, and the references
+        of the feet in contact (standing still where they stand)."""
+        feet = self._plan.feet_at(phase.start_s)
+        refs = np.zeros(20)
+        for i, side in enumerate(SIDES):
+            refs[10 * i : 10 * i + 3], refs[10 * i + 9] = feet[side].position, feet[side].yaw
+        return {
+            "contact_state": np.array([float(phase.in_contact(side)) for side in SIDES]),
+            "foot_targets": np.concatenate([feet[side].pose for side in SIDES]),
+            "foot_refs": refs,
+        }
+
     def sample(self, time: float) -> dict:
         """Every output at simulation ``time``, as a dict of arrays (the update's pure function)."""
         t = float(time) - self._start_time_s
         trajectory = self._plan.trajectory
         vrp, dcm, dcm_dot = trajectory.evaluate(t)
         index = min(max(bisect.bisect_right(self._phase_starts, t) - 1, 0), len(self._phase_starts) - 1)
-        phase, feet = self._plan.contact_schedule[index], self._feet[index]
-        progress = 0.0
-        refs = {side: (feet[side].position, np.zeros(3), np.zeros(3), feet[side].yaw) for side in SIDES}
+        phase, constant = self._plan.contact_schedule[index], self._phase_outputs[index]
+        foot_refs, progress = constant["foot_refs"], 0.0
         if phase.swing_side is not None:
             elapsed = min(max(t - phase.start_s, 0.0), phase.duration_s)
             progress = elapsed / phase.duration_s
-            refs[phase.swing_side] = swing_reference(
+            p, v, a, yaw = swing_reference(
                 phase.swing_start.pose, phase.swing_target.pose, phase.duration_s, elapsed, self._swing
             )
-        yaws = [refs[side][3] for side in SIDES]
-        mean_yaw = yaws[0] + 0.5 * math.remainder(yaws[1] - yaws[0], math.tau)
+            foot_refs = foot_refs.copy()
+            i = 10 * SIDES.index(phase.swing_side)
+            foot_refs[i : i + 3], foot_refs[i + 3 : i + 6], foot_refs[i + 6 : i + 9], foot_refs[i + 9] = p, v, a, yaw
+        yaw_left, yaw_right = foot_refs[9], foot_refs[19]
+        mean_yaw = yaw_left + 0.5 * math.remainder(yaw_right - yaw_left, math.tau)
         return {
             "vrp_ref": vrp,
             "dcm_ref": dcm,
             "dcm_ref_dot": dcm_dot,
             "com_ref": trajectory.com(t),
             "com_ref_dot": trajectory.com_dot(t),
-            "contact_state": np.array([float(phase.in_contact(side)) for side in SIDES]),
-            "foot_targets": np.concatenate([np.append(feet[side].position, feet[side].yaw) for side in SIDES]),
-            "foot_refs": np.concatenate([np.concatenate([p, v, a, [yaw]]) for p, v, a, yaw in refs.values()]),
+            "contact_state": constant["contact_state"],
+            "foot_targets": constant["foot_targets"],
+            "foot_refs": foot_refs,
             "torso_rpy_ref": np.array([0.0, 0.0, mean_yaw]),
             "swing_progress": np.array([progress]),
         }

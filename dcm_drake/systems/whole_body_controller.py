@@ -9,7 +9,6 @@ The torques are held in discrete state, i.e. they reach the plant one tick after
 were computed from.
 """
 
-from __future__ import annotations
 
 import math
 import time
@@ -240,6 +239,21 @@ class WholeBodyController(LeafSystem):
         self._zero3 = np.zeros(3)
         self._rpy_cached, self._R_des = None, None
         self._pelvis_rows = self._pelvis_is_world_velocity_base(fb)
+        # Torso on a revolute joint directly on the pelvis: its angular Jacobian row block is the
+        # pelvis's plus the joint axis (in world) in the joint's column, computed without queries.
+        torso_joint = None
+        for i in plant.GetJointIndices():
+            joint = plant.get_joint(i)
+            if joint.child_body().name() == "torso":
+                torso_joint = joint
+        self._torso_joint = None
+        if (self._pelvis_rows and torso_joint is not None
+                and torso_joint.type_name() == "revolute"
+                and torso_joint.parent_body().index() == pelvis.index()):
+            self._torso_joint = torso_joint
+            self._torso_v = torso_joint.velocity_start()
+            self._torso_axis_F = np.asarray(torso_joint.revolute_axis(), dtype=float)
+            self._task_J[3:6, fb[:3]] = np.eye(3)
         #: Last QP result (diagnostics; not part of the Drake state).
         self.last_result = None
         #: Set to a list to collect per-tick (queries, assembly, solve) times [s].
@@ -357,7 +371,23 @@ class WholeBodyController(LeafSystem):
             task_rhs[0:3] = orientation_pd(R, v[0:3], R_des, p.pelvis_kp, p.pelvis_kd)
         else:
             self._frame_orientation_task(pelvis, 0, v, R_des, p.pelvis_kp, p.pelvis_kd)
-        self._frame_orientation_task(self._torso_frame, 3, v, R_des, p.torso_kp, p.torso_kd)
+        if self._torso_joint is not None:
+            # w_torso = w_pelvis + a qd (a: joint axis in world); bias = w_pelvis x a qd.
+            a = self._torso_joint.frame_on_parent().CalcRotationMatrixInWorld(ctx).matrix() \
+                @ self._torso_axis_F
+            w_pelvis = v[0:3]
+            qd = v[self._torso_v]
+            task_J[3:6, self._torso_v] = a
+            R = plant.EvalBodyPoseInWorld(ctx, self._torso_frame.body()).rotation().matrix()
+            rhs = orientation_pd(R, w_pelvis + a * qd, R_des, p.torso_kp, p.torso_kd)
+            wx, wy, wz = w_pelvis.tolist()
+            ax, ay, az = (a * qd).tolist()
+            rhs[0] -= wy * az - wz * ay
+            rhs[1] -= wz * ax - wx * az
+            rhs[2] -= wx * ay - wy * ax
+            task_rhs[3:6] = rhs
+        else:
+            self._frame_orientation_task(self._torso_frame, 3, v, R_des, p.torso_kp, p.torso_kd)
 
         # Feet: contact point Jacobians, sole Jacobians / bias / pose.
         Jc, foot_J, foot_rhs = self._Jc, self._foot_J, self._foot_rhs
