@@ -22,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 
@@ -44,6 +45,7 @@ from dcm_drake.robot import (
 from dcm_drake.scenarios import Scenario
 from dcm_drake.systems.centroidal import CentroidalStateEstimator
 from dcm_drake.systems.dcm_tracking import DcmTrackingController
+from dcm_drake.systems.meshcat_overlay import POINTS, MeshcatOverlay
 from dcm_drake.systems.planner import DcmPlanner
 from dcm_drake.systems.pushes import ExternalPushes
 from dcm_drake.systems.whole_body_controller import WholeBodyController
@@ -95,6 +97,18 @@ def make_walking_plan(scenario: Scenario, feet: dict) -> WalkingPlan:
         start_yaw=0.5 * (feet["left"].yaw + feet["right"].yaw),
         ss_vrp_travel=walking.ss_vrp_travel,
     )
+
+
+def _add_meshcat(builder, scene_graph, meshcat, plan, n_pushes, exports, pushes):
+    """The robot (``meshcat_visualizer``) and the overlay of footsteps, DCM, VRP, CoM, pushes."""
+    visualizer = MeshcatVisualizer.AddToBuilder(
+        builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
+    )
+    visualizer.set_name("meshcat_visualizer")
+    overlay = builder.AddNamedSystem("meshcat_overlay", MeshcatOverlay(meshcat, plan, n_pushes))
+    for name in POINTS:
+        builder.Connect(exports[name], overlay.GetInputPort(name))
+    builder.Connect(pushes.GetOutputPort("force_on_body"), overlay.GetInputPort("push_arrows"))
 
 
 def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: MultibodyPlantConfig | None = None):
@@ -163,9 +177,7 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
         builder.ExportOutput(port, name)
 
     if meshcat is not None:
-        from pydrake.visualization import AddDefaultVisualization
-
-        AddDefaultVisualization(builder, meshcat)
+        _add_meshcat(builder, scene_graph, meshcat, plan, len(scenario.pushes), exports, pushes)
     diagram = builder.Build()
     diagram.set_name(f"walking_diagram[{scenario.name}]")
     return diagram

@@ -62,13 +62,59 @@ class SimulationResult:
 
     def body_positions(self, body_name: str) -> np.ndarray:
         """(n_samples, 3) world position of a body's origin, from the logged plant states."""
+        return self.frame_positions(self.plant.GetBodyByName(body_name).body_frame())
+
+    def frame_positions(self, frame, samples=slice(None)) -> np.ndarray:
+        """(n, 3) world position of a frame's origin at the chosen samples of the logged states."""
         plant, context = self.plant, self.plant.CreateDefaultContext()
-        body = plant.GetBodyByName(body_name)
         positions = []
-        for x in self.logs["plant_state"]:
+        for x in self.logs["plant_state"][samples]:
             plant.SetPositionsAndVelocities(context, x)
-            positions.append(plant.EvalBodyPoseInWorld(context, body).translation())
-        return np.array(positions)
+            positions.append(frame.CalcPoseInWorld(context).translation())
+        return np.array(positions).reshape(-1, 3)
+
+    def dcm_error(self) -> tuple[float, float]:
+        """Horizontal DCM tracking error ``|xi - xi_ref|``: (RMS, max) [m] over the run."""
+        error = np.linalg.norm(self.logs["dcm"][:, :2] - self.logs["dcm_ref"][:, :2], axis=1)
+        return float(np.sqrt(np.mean(error**2))), float(error.max())
+
+    def landing_errors(self, settle_s: float = 0.05) -> np.ndarray:
+        """Horizontal distance [m] of each landed sole from its planned footstep, ``settle_s`` after
+        touchdown (only footsteps whose touchdown the run reached)."""
+        start = self.scenario.walking.start_s
+        errors = []
+        for phase in self.plan.contact_schedule:
+            if phase.swing_target is None:
+                continue
+            t = start + phase.end_s + settle_s
+            if t > self.simulated_s:
+                break
+            sample = int(np.searchsorted(self.times, t))
+            frame = self.plant.GetFrameByName(f"{phase.swing_side[0]}_sole")
+            landed = self.frame_positions(frame, slice(sample, sample + 1))[0]
+            errors.append(np.linalg.norm(landed[:2] - phase.swing_target.position[:2]))
+        return np.array(errors)
+
+    def summary(self) -> str:
+        """A few lines: fell or not, distance walked, DCM tracking, landing accuracy, speed."""
+        com = self.logs["com"]
+        rms, worst = self.dcm_error()
+        landing = self.landing_errors()
+        lines = [
+            f"scenario {self.scenario.name}: " + (f"FELL at t = {self.fall_time_s:.2f} s" if self.fell else "did not fall")
+            + f" ({self.simulated_s:.2f} s simulated)",
+            f"distance walked (CoM, horizontal): {np.linalg.norm(com[-1, :2] - com[0, :2]):.3f} m",
+            f"DCM tracking error: RMS {rms * 100:.2f} cm, max {worst * 100:.2f} cm",
+            (
+                f"footstep landing error: mean {landing.mean() * 100:.2f} cm, max {landing.max() * 100:.2f} cm"
+                f" over {landing.size} footsteps"
+                if landing.size
+                else "footstep landing error: no footsteps"
+            ),
+            f"QP failures: {int(self.logs['qp_failures'][-1, 0])}",
+            f"real-time factor: {self.realtime_factor:.2f}x ({self.wall_time_s:.1f} s wall)",
+        ]
+        return "\n".join(lines)
 
 
 def _pelvis_monitor(plant, diagram, fall):
@@ -87,12 +133,16 @@ def _pelvis_monitor(plant, diagram, fall):
     return monitor
 
 
-def simulate(scenario: Scenario, duration_s: float | None = None, meshcat=None, progress=None) -> SimulationResult:
+def simulate(
+    scenario: Scenario, duration_s: float | None = None, meshcat=None, progress=None, record: bool = False
+) -> SimulationResult:
     """Runs ``scenario`` for ``duration_s`` (default ``scenario.duration_s``), stopping at a fall.
 
     Args:
-        meshcat: visualise (and record, if the caller started a recording) in this Meshcat.
+        meshcat: visualise in this Meshcat.
         progress: optional callable ``progress(sim_time, duration)``, called every simulated 0.5 s.
+        record: with ``meshcat``, record the run as a Meshcat animation (``meshcat.StaticHtml()``
+            then gives a self-contained HTML file of it).
     """
     duration = scenario.duration_s if duration_s is None else float(duration_s)
     builder = DiagramBuilder()
@@ -103,6 +153,10 @@ def simulate(scenario: Scenario, duration_s: float | None = None, meshcat=None, 
     simulator = Simulator(diagram)
     fall = []
     simulator.set_monitor(_pelvis_monitor(plant, diagram, fall))
+    visualizer = None
+    if meshcat is not None and record:
+        visualizer = walking.GetSubsystemByName("meshcat_visualizer")
+        visualizer.StartRecording()
     simulator.Initialize()
     start = time.perf_counter()
     t = 0.0
@@ -112,6 +166,9 @@ def simulate(scenario: Scenario, duration_s: float | None = None, meshcat=None, 
         if progress is not None:
             progress(simulator.get_context().get_time(), duration)
     wall = time.perf_counter() - start
+    if visualizer is not None:
+        visualizer.StopRecording()
+        visualizer.PublishRecording()
     context = simulator.get_context()
     logs = {name: logger.FindLog(context).data().T.copy() for name, logger in loggers.items()}
     times = loggers["com"].FindLog(context).sample_times().copy()

@@ -511,3 +511,15 @@ def test_survives_push(force):
     assert abs(com[-1, 2] - rig.com0[2]) < 0.02
     assert all(np.all(np.isfinite(s["tau"])) for s in samples)
     assert samples[-1]["failures"] == 0
+
+
+def test_contact_force_offset_and_vrp_shift_the_force_sum():
+    plant, instance, q0, com, soles = standing_reference()
+    c = WholeBodyController(plant)
+    x = np.r_[q0, np.zeros(plant.num_velocities())]
+    refs = standing_inputs(com, soles)
+    r = c.solve_qp(x, com, np.array([10.0, -5.0, 20.0]), [True, True], refs, np.zeros(3))
+    np.testing.assert_allclose(r.force_sum, [10.0, -5.0, c.mass * 9.81 + 20.0], atol=0.05)
+    # VRP 1 cm behind the CoM: F = (m / b^2) * 0.01 m forward.
+    r = c.solve_qp(x, com - [0.01, 0.0, 0.0], np.zeros(3), [True, True], refs, np.zeros(3))
+    np.testing.assert_allclose(r.force_sum[0], c.mass / PARAMS.b**2 * 0.01, rtol=1e-3)

@@ -205,7 +205,7 @@ class WholeBodyQp:
         self.t_assembly = self.t_solve = 0.0  # last solve's timings [s]
 
     def _configuration(self, contact) -> _Configuration:
-        key = tuple(bool(c) for c in contact)
+        key = tuple(map(bool, contact))
         config = self._configs.get(key)
         if config is None:
             config = self._configs[key] = _Configuration(self, key)

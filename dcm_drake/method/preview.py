@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import bisect
 import functools
+import itertools
 import math
 
 import numpy as np
@@ -69,25 +70,32 @@ def boundary_dcm_maps(durations, b, order) -> tuple[np.ndarray, np.ndarray]:
     return start, end
 
 
-def backward_iteration(poly: PhasePolynomials, waypoints: np.ndarray, first_phase: int = 0) -> np.ndarray:
+def backward_iteration(poly: PhasePolynomials, waypoints: np.ndarray, first_phase: int = 0, kinds=None) -> np.ndarray:
     """Phase start DCMs ``xi_0,phi`` for phases ``first_phase .. n_phi``, by the O(n_phi) recursion.
 
     Terminal constraint (17) ``xi_T,n_phi = v_wp,n_wp``; backward iteration (18)
     ``xi_T,phi = xi_0,phi+1``; (10) at ``t = 0`` (15): ``xi_0,phi = a_phi + gamma0_phi xi_T,phi``
     with ``a_phi = alpha0_phi v_wp,phi + beta0_phi v_wp,phi+1``. Returns (n_phi - first_phase, 3).
+    ``kinds[phi]``: the row of ``poly`` that holds phase phi's weights (default: row phi).
     """
+    return np.array(start_dcms(poly, waypoints, first_phase, kinds), dtype=float).reshape(-1, 3)
+
+
+def start_dcms(poly: PhasePolynomials, waypoints: np.ndarray, first_phase: int = 0, kinds=None) -> list:
+    """:func:`backward_iteration` as a list of ``(x, y, z)`` tuples (Python floats)."""
     lo = first_phase
     if lo >= waypoints.shape[0] - 1:
-        return np.empty((0, 3))
-    a = (poly.alpha0[lo:, None] * waypoints[lo:-1] + poly.beta0[lo:, None] * waypoints[lo + 1 :]).tolist()
-    gamma0 = poly.gamma0[lo:].tolist()
+        return []
+    rows = slice(lo, None) if kinds is None else kinds[lo:]
+    a = (poly.alpha0[rows, None] * waypoints[lo:-1] + poly.beta0[rows, None] * waypoints[lo + 1 :]).tolist()
+    gamma0 = poly.gamma0[rows].tolist()
     x, y, z = waypoints[-1].tolist()
     xi_start = [None] * len(a)
-    for phi in range(len(a) - 1, -1, -1):  # Python floats: ~0.3 us a phase, no numpy call overhead
+    for phi in range(len(a) - 1, -1, -1):  # Python floats: ~0.2 us a phase, no numpy call overhead
         (ax, ay, az), g = a[phi], gamma0[phi]
         x, y, z = ax + g * x, ay + g * y, az + g * z
         xi_start[phi] = (x, y, z)
-    return np.array(xi_start)
+    return xi_start
 
 
 def dcm_start_rows(poly, phase_starts, b, n_rows) -> np.ndarray:
@@ -134,52 +142,66 @@ class DcmTrajectory:
 
     def __init__(self, vrp_waypoints, durations, b, order=5):
         waypoints, durations = check_waypoints_and_durations(vrp_waypoints, durations)
-        self._setup(waypoints, durations, phase_polynomials(order, durations, b))
+        self._setup(waypoints, durations, phase_polynomials(order, durations, b), np.arange(durations.size))
 
     @classmethod
-    def from_checked(cls, vrp_waypoints, durations, poly: PhasePolynomials, dcm_phase_start=None) -> "DcmTrajectory":
+    def from_checked(
+        cls, vrp_waypoints, durations, poly: PhasePolynomials, dcm_phase_start=None, kinds=None
+    ) -> "DcmTrajectory":
         """Like the constructor, for inputs already validated by :func:`check_waypoints_and_durations`,
         the timing's already computed ``phase_polynomials`` and, if known, the phase start DCMs of
-        the :func:`backward_iteration` (the planning layer's fast path)."""
+        the :func:`backward_iteration` (the planning layer's fast path). ``kinds[phi]`` (an int
+        array) is the row of ``poly`` for phase phi: a walk has a few distinct phase durations only,
+        so ``poly`` may hold just those (default: one row per phase)."""
         trajectory = cls.__new__(cls)
-        trajectory._setup(vrp_waypoints, durations, poly, dcm_phase_start)
+        kinds = np.arange(len(durations)) if kinds is None else kinds
+        trajectory._setup(vrp_waypoints, durations, poly, kinds, dcm_phase_start)
         return trajectory
 
-    def _setup(self, waypoints, durations, poly, dcm_phase_start=None):
+    def _setup(self, waypoints, durations, poly, kinds, dcm_phase_start=None):
         self._waypoints, self._durations = waypoints, durations
         self.b, self.order = poly.b, poly.order
         self.n_waypoints = self._waypoints.shape[0]
         self.n_phases = self.n_waypoints - 1
-        self._starts = np.concatenate(([0.0], np.cumsum(self._durations)))
-        self.duration = float(self._starts[-1])
-        self._start_list = self._starts[:-1].tolist()
-        self._build_phases(poly, dcm_phase_start)
+        # Python floats and lists where one-time evaluation reads single entries (numpy scalars are slow).
+        self._duration_list = durations.tolist()
+        self._start_list = list(itertools.accumulate(self._duration_list, initial=0.0))
+        self._starts = np.array(self._start_list, dtype=float)
+        self.duration = self._start_list.pop()  # _start_list: the n_phi phase start times
+        self._build_phases(poly, kinds, dcm_phase_start)
         self._com_cache: tuple[bytes, np.ndarray] | None = None
 
     # ----------------------------------------------------------------------------- construction
-    def _build_phases(self, poly, dcm_phase_start):
-        """Per-phase polynomial coefficients and the O(n_phi) backward iteration (15), (17), (18)."""
+    def _build_phases(self, poly, kinds, dcm_phase_start):
+        """Per-phase polynomial coefficients and the O(n_phi) backward iteration (15), (17), (18).
+
+        The polynomials depend on a phase's duration only, so they are kept once per row of ``poly``
+        and phase phi reads row ``self._kind[phi]``.
+        """
         wp = self._waypoints
         self._v0, self._dv = wp[:-1], wp[1:] - wp[:-1]
+        self._kind = kinds.tolist()
         # Coefficient lists for Horner's rule on Python floats: the fast path of one-time evaluation.
         (self._f, self._f_dot, self._f_ddot, self._sigma, self._sigma_dot, self._rho, self._rho_dot) = (
             poly.polynomials.tolist()
         )
-        self._sigma_end, self._decay = poly.sigma_end, poly.gamma0  # gamma_phi(0) = e^(-T/b)
-        self.dcm_phase_start = backward_iteration(poly, wp) if dcm_phase_start is None else dcm_phase_start
-        self.dcm_phase_end = np.empty_like(self.dcm_phase_start)
-        self.dcm_phase_end[:-1], self.dcm_phase_end[-1] = self.dcm_phase_start[1:], wp[-1]  # (18), (17)
+        self._sigma_end, self._decay = poly.sigma_end.tolist(), poly.gamma0.tolist()  # gamma_phi(0) = e^(-T/b)
+        if dcm_phase_start is None:
+            dcm_phase_start = backward_iteration(poly, wp, kinds=kinds)
+        self.dcm_phase_start = dcm_phase_start
+        self.dcm_phase_end = np.concatenate((dcm_phase_start[1:], wp[-1:]))  # (18), (17)
         # xi(t) = v0 + sigma(t) dv + e^((t-T)/b) c, c = xi_T - v0 - sigma_T dv: the homogeneous part.
-        self._c = self.dcm_phase_end - self._v0 - self._sigma_end[:, None] * self._dv
+        self._c = self.dcm_phase_end - self._v0 - poly.sigma_end[kinds, None] * self._dv
         for array in (self.dcm_phase_start, self.dcm_phase_end, self._c):
             array.setflags(write=False)
 
     def _weights(self, phi, t) -> tuple[float, float, float]:
         """``(alpha, beta, gamma)`` of (10) for phase ``phi`` at local time ``t``."""
-        sigma_t = polyval(self._sigma[phi], t)
-        gamma = math.exp((t - self._durations[phi]) / self.b)
-        alpha = 1.0 - sigma_t - gamma * (1.0 - self._sigma_end[phi])
-        beta = sigma_t - gamma * self._sigma_end[phi]
+        kind = self._kind[phi]
+        sigma_t, sigma_end = polyval(self._sigma[kind], t), self._sigma_end[kind]
+        gamma = math.exp((t - self._duration_list[phi]) / self.b)
+        alpha = 1.0 - sigma_t - gamma * (1.0 - sigma_end)
+        beta = sigma_t - gamma * sigma_end
         return alpha, beta, gamma
 
     # ----------------------------------------------------------------------------- plan data
@@ -206,7 +228,7 @@ class DcmTrajectory:
         if t <= 0.0:
             return 0, 0.0, t < 0.0
         if t >= self.duration:
-            return self.n_phases - 1, float(self._durations[-1]), t > self.duration
+            return self.n_phases - 1, self._duration_list[-1], t > self.duration
         phi = bisect.bisect_right(self._start_list, t) - 1
         return phi, t - self._start_list[phi], False
 
@@ -217,19 +239,19 @@ class DcmTrajectory:
         phi, tl, held = self.locate(t)
         if held and t > 0.0:
             return self._waypoints[-1].copy()
-        return self._v0[phi] + polyval(self._f[phi], tl) * self._dv[phi]
+        return self._v0[phi] + polyval(self._f[self._kind[phi]], tl) * self._dv[phi]
 
     @_elementwise
     def vrp_dot(self, t) -> np.ndarray:
         """VRP reference velocity [m/s]."""
         phi, tl, held = self.locate(t)
-        return (0.0 if held else polyval(self._f_dot[phi], tl)) * self._dv[phi]
+        return (0.0 if held else polyval(self._f_dot[self._kind[phi]], tl)) * self._dv[phi]
 
     @_elementwise
     def vrp_ddot(self, t) -> np.ndarray:
         """VRP reference acceleration [m/s^2]."""
         phi, tl, held = self.locate(t)
-        return (0.0 if held else polyval(self._f_ddot[phi], tl)) * self._dv[phi]
+        return (0.0 if held else polyval(self._f_ddot[self._kind[phi]], tl)) * self._dv[phi]
 
     @_elementwise
     def dcm(self, t) -> np.ndarray:
@@ -237,8 +259,8 @@ class DcmTrajectory:
         phi, tl, held = self.locate(t)
         if held and t > 0.0:
             return self._waypoints[-1].copy()
-        gamma = math.exp((tl - self._durations[phi]) / self.b)
-        return self._v0[phi] + polyval(self._sigma[phi], tl) * self._dv[phi] + gamma * self._c[phi]
+        gamma = math.exp((tl - self._duration_list[phi]) / self.b)
+        return self._v0[phi] + polyval(self._sigma[self._kind[phi]], tl) * self._dv[phi] + gamma * self._c[phi]
 
     @_elementwise
     def dcm_dot(self, t) -> np.ndarray:
@@ -246,8 +268,8 @@ class DcmTrajectory:
         phi, tl, held = self.locate(t)
         if held:
             return np.zeros(3)
-        gamma = math.exp((tl - self._durations[phi]) / self.b)
-        return polyval(self._sigma_dot[phi], tl) * self._dv[phi] + (gamma / self.b) * self._c[phi]
+        gamma = math.exp((tl - self._duration_list[phi]) / self.b)
+        return polyval(self._sigma_dot[self._kind[phi]], tl) * self._dv[phi] + (gamma / self.b) * self._c[phi]
 
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(vrp, dcm, dcm_dot)`` at one time: the three calls a 1 kHz control loop makes."""
@@ -269,12 +291,10 @@ class DcmTrajectory:
             return self._com_cache[1]
         K = np.empty((self.n_phases + 1, 3))  # the last row holds the CoM at the end of the plan
         x_start = com0
-        for phi in range(self.n_phases):
-            T, half_c = self._durations[phi], 0.5 * self._c[phi]
-            K[phi] = x_start - self._v0[phi] - self._rho[phi][0] * self._dv[phi] - half_c * self._decay[phi]
-            x_start = (
-                self._v0[phi] + polyval(self._rho[phi], T) * self._dv[phi] + half_c + K[phi] * self._decay[phi]
-            )
+        for phi, kind in enumerate(self._kind):
+            rho, decay, half_c = self._rho[kind], self._decay[kind], 0.5 * self._c[phi]
+            K[phi] = x_start - self._v0[phi] - rho[0] * self._dv[phi] - half_c * decay
+            x_start = self._v0[phi] + polyval(rho, self._duration_list[phi]) * self._dv[phi] + half_c + K[phi] * decay
         K[-1] = x_start
         self._com_cache = (key, K)
         return K
@@ -292,17 +312,18 @@ class DcmTrajectory:
     def _com_and_velocity(self, t, com0):
         K = self._com_phase_constants(com0)
         phi, tl, held = self.locate(t)
+        kind = self._kind[phi]
         if held and t <= 0.0:
-            return K[0] + self._v0[0] + self._rho[0][0] * self._dv[0] + 0.5 * self._c[0] * self._decay[0], np.zeros(3)
+            return K[0] + self._v0[0] + self._rho[kind][0] * self._dv[0] + 0.5 * self._c[0] * self._decay[kind], np.zeros(3)
         if held:  # after the end the DCM rests on the last waypoint; the CoM converges to it
             decay = math.exp(-(float(t) - self.duration) / self.b)
             offset = K[-1] - self._waypoints[-1]
             return self._waypoints[-1] + decay * offset, (-decay / self.b) * offset
-        rising = math.exp((tl - self._durations[phi]) / self.b)
+        rising = math.exp((tl - self._duration_list[phi]) / self.b)
         falling = math.exp(-tl / self.b)
         half_c, dv = 0.5 * self._c[phi], self._dv[phi]
-        x = self._v0[phi] + polyval(self._rho[phi], tl) * dv + rising * half_c + falling * K[phi]
-        xdot = polyval(self._rho_dot[phi], tl) * dv + (rising / self.b) * half_c - (falling / self.b) * K[phi]
+        x = self._v0[phi] + polyval(self._rho[kind], tl) * dv + rising * half_c + falling * K[phi]
+        xdot = polyval(self._rho_dot[kind], tl) * dv + (rising / self.b) * half_c - (falling / self.b) * K[phi]
         return x, xdot
 
     # ----------------------------------------------------------------------------- matrices (20)-(23)

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from dcm_drake.method.interpolation import phase_polynomials
-from dcm_drake.method.preview import backward_iteration, boundary_dcm_maps, check_waypoints_and_durations
+from dcm_drake.method.preview import boundary_dcm_maps, check_waypoints_and_durations, start_dcms
 
 _I3 = np.eye(3)
 
@@ -58,21 +58,26 @@ def solve_boundary_waypoints(v_stand_ini, free_waypoints, v_stand_end, durations
     return solve_d2_waypoint(v_wp, poly or phase_polynomials(order, durations, b))[0]
 
 
-def solve_d2_waypoint(v_wp: np.ndarray, poly) -> tuple[np.ndarray, np.ndarray]:
+def solve_d2_waypoint(v_wp: np.ndarray, poly, kinds=None) -> tuple[np.ndarray, np.ndarray]:
     """Sets ``v_wp[1]`` in place so that D2 holds: the DCM starts at rest on ``v_wp[0]``.
 
-    ``v_wp`` (n_wp >= 3, 3) must be valid; ``poly`` its timing's polynomials. Returns ``v_wp`` and
-    the phase start DCMs (n_phi, 3) of the backward iteration, which the solve runs anyway.
+    ``v_wp`` (n_wp >= 3, 3) must be valid; ``poly`` its timing's polynomials, phase phi in row
+    ``kinds[phi]`` (default: row phi). Returns ``v_wp`` and the phase start DCMs (n_phi, 3) of the
+    backward iteration, which the solve runs anyway.
     """
     # B_wp is the identity but for its second block row, so (26) reduces to solving that row, D2:
     # xi_0,1 = v_wp,1. Waypoint 2 enters only phases 1 and 2, so with xi_0,3 from the backward
     # iteration of the later phases, (15) for phases 2 and 1 gives
     #   xi_0,1 = alpha0_1 v_1 + beta0_1 v_2 + gamma0_1 (alpha0_2 v_2 + beta0_2 v_3 + gamma0_2 xi_0,3).
-    (a1, a2), (b1, b2), (g1, g2) = poly.alpha0[:2], poly.beta0[:2], poly.gamma0[:2]
-    xi_start = np.empty((v_wp.shape[0] - 1, 3))
-    xi_start[2:] = backward_iteration(poly, v_wp, first_phase=2)
-    xi_0_3 = xi_start[2] if v_wp.shape[0] > 3 else v_wp[-1]
-    v_wp[1] = ((1.0 - a1) * v_wp[0] - g1 * (b2 * v_wp[2] + g2 * xi_0_3)) / (b1 + g1 * a2)
-    xi_start[1] = a2 * v_wp[1] + b2 * v_wp[2] + g2 * xi_0_3
-    xi_start[0] = v_wp[0]  # D2, now exact up to rounding
-    return v_wp, xi_start
+    first_two = [0, 1] if kinds is None else kinds[:2]
+    (a1, a2), (b1, b2), (g1, g2) = (poly.alpha0[first_two].tolist(), poly.beta0[first_two].tolist(),
+                                    poly.gamma0[first_two].tolist())
+    later = start_dcms(poly, v_wp, 2, kinds)  # xi_0,3 .. xi_0,n_phi
+    xi_0_3 = later[0] if later else v_wp[-1].tolist()
+    v1, v3 = v_wp[0].tolist(), v_wp[2].tolist()
+    # Per coordinate, in Python floats: three numbers each, not worth numpy calls.
+    v2 = [((1.0 - a1) * p - g1 * (b2 * q + g2 * xi)) / (b1 + g1 * a2) for p, q, xi in zip(v1, v3, xi_0_3)]
+    xi_0_2 = [a2 * p + b2 * q + g2 * xi for p, q, xi in zip(v2, v3, xi_0_3)]
+    v_wp[1] = v2
+    # xi_0,1 = v_wp,1: D2, now exact up to rounding
+    return v_wp, np.array([v1, xi_0_2, *later], dtype=float)

@@ -286,43 +286,64 @@ def plan_from_footsteps(
     if limits is not None:
         limits.check_all(footsteps, stances)
 
-    poses = np.array([stance.pose for stance in stances])
-    heading = np.zeros((len(stances), 3))
-    heading[:, 0], heading[:, 1] = np.cos(poses[:, 3]), np.sin(poses[:, 3])
-    ss_from = poses[:, :3] - 0.5 * ss_vrp_travel * heading + [0.0, 0.0, dz_vrp]
-    free_waypoints = np.empty((2 * len(footsteps), 3))
-    free_waypoints[0::2], free_waypoints[1::2] = ss_from, ss_from + ss_vrp_travel * heading
-    n = len(footsteps)
-    durations = np.empty(2 * n + 2)
-    durations[:2] = 0.5 * timing.initial_transfer_s  # init-a, init-b
-    durations[2:-1:2] = timing.single_support_s
-    durations[3:-1:2] = timing.double_support_s
-    durations[-1] = timing.final_transfer_s
-
     final_feet = dict(initial_feet)
     final_feet.update({step.side: step for step in footsteps[-2:]})
-    lift = np.array([0.0, 0.0, dz_vrp])
-    v_ini = 0.5 * (initial_left.position + initial_right.position) + lift
-    v_end = 0.5 * (final_feet["left"].position + final_feet["right"].position) + lift
+    waypoints = _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel)
     # Every input was checked above or when its Footstep / GaitTiming was made: skip re-checking.
-    poly = phase_polynomials(order, durations, b)
-    waypoints = np.empty((durations.size + 1, 3))
-    waypoints[0], waypoints[2:-1], waypoints[-1] = v_ini, free_waypoints, v_end
-    waypoints, dcm_phase_start = solve_d2_waypoint(waypoints, poly)
-    trajectory = DcmTrajectory.from_checked(waypoints, durations, poly, dcm_phase_start)
-    schedule = _contact_schedule(trajectory.phase_start_times, footsteps, stances, initial_feet)
+    # The walk has four distinct phase durations, so its polynomials are computed for those only.
+    kinds = _phase_kinds(len(footsteps))
+    kind_durations = np.array(
+        [0.5 * timing.initial_transfer_s, timing.single_support_s, timing.double_support_s, timing.final_transfer_s]
+    )
+    poly = phase_polynomials(order, kind_durations, b)
+    waypoints, dcm_phase_start = solve_d2_waypoint(waypoints, poly, kinds)
+    trajectory = DcmTrajectory.from_checked(waypoints, kind_durations[kinds], poly, dcm_phase_start, kinds)
+    schedule = _contact_schedule(trajectory.phase_start_times.tolist(), footsteps, stances, initial_feet)
     return WalkingPlan(trajectory, footsteps, initial_feet, final_feet, schedule, timing, dz_vrp)
 
 
+def _phase_kinds(n_steps: int) -> np.ndarray:
+    """Which duration each phase has, as indices into ``[init-a/b, single, double, final]``."""
+    kinds = np.empty(2 * n_steps + 2, dtype=np.intp)
+    kinds[:2] = 0  # init-a, init-b: half the initial transfer each
+    kinds[2::2], kinds[3::2] = 1, 2  # single support k, double support k
+    kinds[-1] = 3  # the final transfer replaces the last double support
+    return kinds
+
+
+def _standing_vrp(left: Footstep, right: Footstep, dz_vrp: float) -> list:
+    """``dz_vrp`` above the middle of the two feet: where the VRP rests when standing."""
+    (lx, ly, lz, _), (rx, ry, rz, _) = left.pose, right.pose
+    return [0.5 * (lx + rx), 0.5 * (ly + ry), 0.5 * (lz + rz) + dz_vrp]
+
+
+def _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel) -> np.ndarray:
+    """(2 n + 3, 3) waypoints ``v_ini, w2, F_1, F_1', ..., F_n, F_n', v_end``; ``w2`` is left 0 for D2.
+
+    Built in Python floats (a few per footstep) and converted once: cheaper than numpy calls.
+    """
+    flat = _standing_vrp(initial_feet["left"], initial_feet["right"], dz_vrp) + [0.0, 0.0, 0.0]
+    half_travel = 0.5 * ss_vrp_travel
+    for stance in stances:
+        x, y, z, yaw = stance.pose
+        dx, dy, z = half_travel * math.cos(yaw), half_travel * math.sin(yaw), z + dz_vrp
+        flat += (x - dx, y - dy, z, x + dx, y + dy, z)  # F_k, F_k': along the stance foot
+    flat += _standing_vrp(final_feet["left"], final_feet["right"], dz_vrp)
+    return np.array(flat, dtype=float).reshape(-1, 3)
+
+
 def _contact_schedule(phase_starts, footsteps, stances, initial_feet) -> tuple[ContactPhase, ...]:
-    """Double support for the initial transfer, then single support k, double support k, ... final."""
-    t = phase_starts.tolist()
+    """Double support for the initial transfer, then single support k, double support k, ... final.
+
+    ``phase_starts``: the trajectory's (n_phi + 1) phase start times, ending with its duration; the
+    last double support is the final transfer, so it ends with the plan.
+    """
+    t = phase_starts
     schedule = [ContactPhase(0.0, t[2], "double")]
-    swing_from = {**initial_feet}
-    for k, (step, stance) in enumerate(zip(footsteps, stances)):
-        i = 2 + 2 * k  # trajectory phase index of single support k
+    swing_from = dict(initial_feet)
+    for i, step, stance in zip(range(2, len(t), 2), footsteps, stances):  # i: phase of single support k
         schedule.append(ContactPhase(t[i], t[i + 1], stance.side, step.side, swing_from[step.side], step))
-        schedule.append(ContactPhase(t[i + 1], t[i + 2] if k < len(footsteps) - 1 else t[-1], "double"))
+        schedule.append(ContactPhase(t[i + 1], t[i + 2], "double"))
         swing_from[step.side] = step
     return tuple(schedule)
 

@@ -235,7 +235,7 @@ class WholeBodyController(LeafSystem):
         self._task_w[0:3] = p.pelvis_weight
         self._task_w[3:6] = p.torso_weight
         self._task_J[0:3, fb[:3]] = np.eye(3)  # pelvis rows (overwritten if not trivial)
-        self._x_cached = np.full(nq + nv, np.nan)
+        self._x_cached = None  # bytes of the state last set in self._ctx
         self._zero3 = np.zeros(3)
         self._rpy_cached, self._R_des = None, None
         self._pelvis_rows = self._pelvis_is_world_velocity_base(fb)
@@ -300,18 +300,19 @@ class WholeBodyController(LeafSystem):
         vrp = self._vrp_port.Eval(context)
         offset = (self._offset_port.Eval(context) if self._offset_port.HasValue(context)
                   else self._zero3)
-        contact = self._contact_port.Eval(context) > 0.5
+        contact_state = self._contact_port.Eval(context)
         foot_refs = self._foot_refs_port.Eval(context)
         rpy = self._rpy_port.Eval(context) if self._rpy_port.HasValue(context) else self._zero3
 
         result = None
         # One sum per input: NaN/inf anywhere makes it non-finite.
         if math.isfinite(x.sum() + vrp.sum() + offset.sum() + foot_refs.sum() + rpy.sum()
-                         + self._contact_port.Eval(context).sum()):
-            result = self.solve_qp(x, vrp, offset, contact, foot_refs, rpy)
+                         + contact_state.sum()):
+            result = self.solve_qp(x, vrp, offset, contact_state > 0.5, foot_refs, rpy)
         self.last_result = result
         if result is not None and result.success and math.isfinite(result.tau.sum()):
-            tau = np.clip(result.tau, -self._tau_limits, self._tau_limits)
+            # Safety only: the QP already keeps |tau| <= torque_limit_fraction * limit.
+            tau = np.minimum(np.maximum(result.tau, -self._tau_limits), self._tau_limits)
             discrete_state.get_mutable_vector(self._tau_index).SetFromVector(tau)
             discrete_state.get_mutable_vector(self._force_index).SetFromVector(result.force_sum)
         else:
@@ -349,9 +350,10 @@ class WholeBodyController(LeafSystem):
         plant, ctx, W, p = self._plant, self._ctx, self._world, self._params
         kV = JacobianWrtVariable.kV
         zero3 = self._zero3
-        if not np.array_equal(x, self._x_cached):
+        key = x.tobytes()
+        if key != self._x_cached:
             plant.SetPositionsAndVelocities(ctx, x)
-            self._x_cached[:] = x
+            self._x_cached = key
         v = x[self._nq:]
         M = plant.CalcMassMatrix(ctx)
         h = plant.CalcBiasTerm(ctx)
