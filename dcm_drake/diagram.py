@@ -33,11 +33,13 @@ from dcm_drake.method.walking_plan import (
     Footstep,
     GaitTiming,
     WalkingPlan,
+    plan_from_footsteps,
     plan_walk,
 )
 from dcm_drake.robot import (
     HUMANOID,
     add_ground,
+    add_terrain_box,
     add_humanoid,
     make_plant_config,
     standing_positions,
@@ -74,18 +76,20 @@ def standing_plan(feet: dict, dz_vrp: float, duration_s: float = 1.0) -> Walking
 
 
 def make_walking_plan(scenario: Scenario, feet: dict) -> WalkingPlan:
-    """The scenario's :class:`WalkingPlan`, starting from where the feet stand."""
+    """The scenario's :class:`WalkingPlan`, starting from where the feet stand.
+
+    The footsteps follow :func:`plan_walk` from the middle of the feet with the scenario's step
+    width; the plan itself starts from the feet where they really stand."""
     walking, dz_vrp = scenario.walking, scenario.controller.dz_vrp
     if walking.n_steps == 0:
         return standing_plan(feet, dz_vrp)
-    start = 0.5 * (feet["left"].position + feet["right"].position)
     timing = GaitTiming(
         walking.single_support_s, walking.double_support_s, walking.initial_transfer_s, walking.final_transfer_s
     )
-    return plan_walk(
+    pattern = plan_walk(
         walking.n_steps,
         step_length=walking.step_length,
-        step_width=float(np.linalg.norm(feet["left"].position[:2] - feet["right"].position[:2])),
+        step_width=walking.step_width,
         step_height=walking.step_height,
         turn_per_step=walking.turn_per_step,
         lateral_step=walking.lateral_step,
@@ -93,9 +97,12 @@ def make_walking_plan(scenario: Scenario, feet: dict) -> WalkingPlan:
         order=walking.order,
         dz_vrp=dz_vrp,
         first_swing=walking.first_swing or None,
-        start_position=start,
+        start_position=0.5 * (feet["left"].position + feet["right"].position),
         start_yaw=0.5 * (feet["left"].yaw + feet["right"].yaw),
         ss_vrp_travel=walking.ss_vrp_travel,
+    )
+    return plan_from_footsteps(
+        pattern.footsteps, feet["left"], feet["right"], timing, dz_vrp, walking.order, walking.ss_vrp_travel
     )
 
 
@@ -126,6 +133,8 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
     plant, scene_graph = AddMultibodyPlant(plant_config or make_plant_config(), builder)
     instance = add_humanoid(plant)
     add_ground(plant, friction=scenario.friction)
+    for i, box in enumerate(scenario.terrain):
+        add_terrain_box(plant, f"terrain_{i}", box.center, box.size, scenario.friction)
     plant.Finalize()
     q0 = standing_positions(plant, instance)
     plant.SetDefaultPositions(q0)

@@ -124,8 +124,8 @@ def add_humanoid(plant: MultibodyPlant, model_path: Path | str = MODEL_PATH) -> 
     return instance
 
 
-def add_ground(plant: MultibodyPlant, friction: float = 1.0):
-    """Adds the ground z = 0 as a half-space with the soles' contact material; returns its id."""
+def _terrain_properties(friction: float) -> ProximityProperties:
+    """Contact material of the ground and terrain: the soles' stiffness and dissipation."""
     properties = ProximityProperties()
     AddContactMaterial(
         dissipation=HUNT_CROSSLEY_DISSIPATION,
@@ -134,9 +134,14 @@ def add_ground(plant: MultibodyPlant, friction: float = 1.0):
         properties=properties,
     )
     properties.AddProperty("material", "relaxation_time", RELAXATION_TIME)
+    return properties
+
+
+def add_ground(plant: MultibodyPlant, friction: float = 1.0):
+    """Adds the ground z = 0 as a half-space with the soles' contact material; returns its id."""
     ground = plant.RegisterCollisionGeometry(
         plant.world_body(), HalfSpace.MakePose([0, 0, 1], [0, 0, 0]), HalfSpace(), "ground",
-        properties,
+        _terrain_properties(friction),
     )
     # A thin slab just below z = 0 to show the ground in Meshcat.
     plant.RegisterVisualGeometry(
@@ -146,8 +151,21 @@ def add_ground(plant: MultibodyPlant, friction: float = 1.0):
     return ground
 
 
+def add_terrain_box(plant: MultibodyPlant, name: str, center, size, friction: float = 1.0):
+    """Adds a fixed box (e.g. a stair) with the ground's contact material; returns its id."""
+    pose, box = RigidTransform(np.asarray(center, dtype=float)), Box(*size)
+    plant.RegisterVisualGeometry(plant.world_body(), pose, box, f"{name}_visual", np.array([0.6, 0.55, 0.5, 1.0]))
+    return plant.RegisterCollisionGeometry(plant.world_body(), pose, box, name, _terrain_properties(friction))
+
+
 def make_plant_config() -> MultibodyPlantConfig:
-    """1 kHz discrete plant, point contact, SAP (Drake's defaults are hydroelastic + lagged)."""
+    """1 kHz discrete plant, point contact, SAP, chosen explicitly.
+
+    Drake 1.51's defaults are hydroelastic-with-fallback contact and the "lagged" approximation.
+    Point contact between the eight sole spheres and the ground gives eight steady contacts per
+    double stance at about half the cost of hydroelastic box feet; SAP is convex (robust at 1 ms
+    with stiff contact) and, unlike TAMSI (deprecated), honours actuator PD gains if ever used.
+    """
     return MultibodyPlantConfig(
         time_step=1e-3, contact_model="point", discrete_contact_approximation="sap"
     )

@@ -37,6 +37,19 @@ def test_builtin_scenarios_load():
         Scenario(pushes=[Push(duration_s=0.1, ramp_s=0.2)]).validate()
 
 
+def test_yaml_overrides_nested_fields(tmp_path):
+    path = tmp_path / "custom.yaml"
+    path.write_text(
+        "name: custom\nduration_s: 2.5\ncontroller:\n  k_xi: [2.0, 2.5, 3.0]\n  whole_body:\n    pelvis_kp: 55.0\n"
+        "pushes:\n  - {body: torso, start_s: 0.5, force_N: [10.0, 0.0, 0.0], ramp_s: 0.02}\n"
+    )
+    scenario = load_scenario(path)
+    assert scenario.duration_s == 2.5 and scenario.controller.k_xi == [2.0, 2.5, 3.0]
+    assert scenario.controller.whole_body.pelvis_kp == 55.0
+    assert scenario.controller.whole_body.torso_kp == Scenario().controller.whole_body.torso_kp
+    assert scenario.pushes[0].body == "torso" and scenario.pushes[0].duration_s == 0.1
+
+
 def test_stand_holds_ten_seconds_with_the_com_still(results):
     result = results("stand")
     assert not result.fell and result.simulated_s == pytest.approx(10.0)

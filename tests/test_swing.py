@@ -31,6 +31,10 @@ def test_apex_and_plateau():
     arc = SwingParams(apex_height_m=0.06)
     mid = swing_reference(START, TARGET, 1.0, 0.5, arc)[0]
     assert mid[2] == pytest.approx(0.05 + 0.06)  # halfway up the step plus the apex
+    # lifting: above the higher sole before moving horizontally (clears a stair edge)
+    lift = SwingParams(apex_height_m=0.04, lift_s=0.3)
+    p, _, _, _ = swing_reference(START, TARGET, 1.2, 0.3, lift)
+    np.testing.assert_allclose(p, [START[0], START[1], 0.1 + 0.04], atol=1e-12)
     hold = SwingParams(apex_height_m=0.05, lift_s=1.0)
     start = (0.0, -0.1, 0.0, 0.0)
     heights = [swing_reference(start, start, 7.0, t, hold)[0][2] for t in np.linspace(1.0, 6.0, 11)]

@@ -131,11 +131,12 @@ def phase_polynomials(order: int, durations, b: float) -> PhasePolynomials:
     polynomials = (x_powers @ G_t) * b**exponents  # (7, n_phi, order + 1)
     sigma_start, sigma_end = (x_powers @ ends).T  # sigma at t = 0 and t = T
     gamma0 = np.exp(-T / b)
+    beta0 = sigma_start - gamma0 * sigma_end
     return PhasePolynomials(
         polynomials=polynomials,
         sigma_end=sigma_end,
-        alpha0=1.0 - sigma_start - gamma0 * (1.0 - sigma_end),
-        beta0=sigma_start - gamma0 * sigma_end,
+        alpha0=1.0 - gamma0 - beta0,  # = 1 - sigma_start - gamma0 (1 - sigma_end): the weights sum to 1
+        beta0=beta0,
         gamma0=gamma0,
         b=b,
         order=order,

@@ -76,26 +76,28 @@ def backward_iteration(poly: PhasePolynomials, waypoints: np.ndarray, first_phas
     Terminal constraint (17) ``xi_T,n_phi = v_wp,n_wp``; backward iteration (18)
     ``xi_T,phi = xi_0,phi+1``; (10) at ``t = 0`` (15): ``xi_0,phi = a_phi + gamma0_phi xi_T,phi``
     with ``a_phi = alpha0_phi v_wp,phi + beta0_phi v_wp,phi+1``. Returns (n_phi - first_phase, 3).
-    ``kinds[phi]``: the row of ``poly`` that holds phase phi's weights (default: row phi).
+    ``kinds[phi]`` (an int array): the row of ``poly`` that holds phase phi's weights (default: phi).
     """
     return np.array(start_dcms(poly, waypoints, first_phase, kinds), dtype=float).reshape(-1, 3)
 
 
 def start_dcms(poly: PhasePolynomials, waypoints: np.ndarray, first_phase: int = 0, kinds=None) -> list:
-    """:func:`backward_iteration` as a list of ``(x, y, z)`` tuples (Python floats)."""
+    """:func:`backward_iteration` as a flat list ``[x, y, z, x, y, z, ...]`` of Python floats."""
     lo = first_phase
     if lo >= waypoints.shape[0] - 1:
         return []
     rows = slice(lo, None) if kinds is None else kinds[lo:]
-    a = (poly.alpha0[rows, None] * waypoints[lo:-1] + poly.beta0[rows, None] * waypoints[lo + 1 :]).tolist()
+    alpha0, beta0 = poly.alpha0[rows][:, None], poly.beta0[rows][:, None]
+    a = (waypoints[lo:-1] * alpha0 + waypoints[lo + 1 :] * beta0).tolist()
     gamma0 = poly.gamma0[rows].tolist()
     x, y, z = waypoints[-1].tolist()
-    xi_start = [None] * len(a)
+    backwards = []
     for phi in range(len(a) - 1, -1, -1):  # Python floats: ~0.2 us a phase, no numpy call overhead
         (ax, ay, az), g = a[phi], gamma0[phi]
         x, y, z = ax + g * x, ay + g * y, az + g * z
-        xi_start[phi] = (x, y, z)
-    return xi_start
+        backwards += z, y, x  # reversed, so that one reverse() puts phases and coordinates in order
+    backwards.reverse()
+    return backwards
 
 
 def dcm_start_rows(poly, phase_starts, b, n_rows) -> np.ndarray:
@@ -191,7 +193,7 @@ class DcmTrajectory:
         self.dcm_phase_start = dcm_phase_start
         self.dcm_phase_end = np.concatenate((dcm_phase_start[1:], wp[-1:]))  # (18), (17)
         # xi(t) = v0 + sigma(t) dv + e^((t-T)/b) c, c = xi_T - v0 - sigma_T dv: the homogeneous part.
-        self._c = self.dcm_phase_end - self._v0 - poly.sigma_end[kinds, None] * self._dv
+        self._c = self.dcm_phase_end - self._v0 - poly.sigma_end[kinds][:, None] * self._dv
         for array in (self.dcm_phase_start, self.dcm_phase_end, self._c):
             array.setflags(write=False)
 

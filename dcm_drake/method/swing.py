@@ -6,8 +6,9 @@ acceleration are zero-velocity, zero-acceleration at both ends (quintic blends),
 by ``apex_height`` above the straight line between the two heights:
 
 - ``lift_s = 0``: a single arc, height ``apex_height * 64 s^3 (1 - s)^3`` (peak 1 at s = 1/2);
-- ``lift_s > 0``: lift vertically for ``lift_s``, travel horizontally at the apex height, lower for
-  ``lift_s`` (used to hold a foot up, e.g. standing on one leg).
+- ``lift_s > 0``: lift vertically for ``lift_s`` to ``apex_height`` above the higher of the two
+  soles, travel horizontally there, lower for ``lift_s``: clears stair edges (the toe must be above
+  the next tread before it moves over it) and holds a foot up (standing on one leg).
 """
 
 from __future__ import annotations
@@ -78,23 +79,23 @@ def swing_reference(start, target, duration: float, t: float, params: SwingParam
     travel_time = duration - 2.0 * lift
     q, dq, ddq = _quintic((t - lift) / travel_time)
     dq, ddq = dq / travel_time, ddq / travel_time**2
-    if lift > 0.0:
-        if t < lift:
-            h, dh, ddh = _quintic(t / lift)
-        else:
-            h, dh, ddh = _quintic((duration - t) / lift)
-            dh = -dh
-        dh, ddh = dh / lift, ddh / lift**2
-    else:
-        h, dh, ddh = _bump(t / duration)
-        dh, ddh = dh / duration, ddh / duration**2
     p0, p1 = np.asarray(start[:3], dtype=float), np.asarray(target[:3], dtype=float)
     delta = p1 - p0
-    up = np.array([0.0, 0.0, params.apex_height_m])
+    position, velocity, acceleration = p0 + q * delta, dq * delta, ddq * delta
+    if lift > 0.0:
+        # Vertical: rise from z0 to the top, stay, lower to zT; horizontal: only at the top.
+        top = max(p0[2], p1[2]) + params.apex_height_m
+        if t < lift:
+            h, dh, ddh = _quintic(t / lift)
+            base, rise = p0[2], top - p0[2]
+        else:
+            h, dh, ddh = _quintic((duration - t) / lift)
+            base, rise, dh = p1[2], top - p1[2], -dh
+        position[2], velocity[2], acceleration[2] = base + rise * h, rise * dh / lift, rise * ddh / lift**2
+    else:
+        h, dh, ddh = _bump(t / duration)
+        position[2] += params.apex_height_m * h
+        velocity[2] += params.apex_height_m * dh / duration
+        acceleration[2] += params.apex_height_m * ddh / duration**2
     yaw_change = math.remainder(target[3] - start[3], math.tau)
-    return (
-        p0 + q * delta + h * up,
-        dq * delta + dh * up,
-        ddq * delta + ddh * up,
-        start[3] + q * yaw_change,
-    )
+    return position, velocity, acceleration, start[3] + q * yaw_change

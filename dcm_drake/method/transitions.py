@@ -72,12 +72,12 @@ def solve_d2_waypoint(v_wp: np.ndarray, poly, kinds=None) -> tuple[np.ndarray, n
     first_two = [0, 1] if kinds is None else kinds[:2]
     (a1, a2), (b1, b2), (g1, g2) = (poly.alpha0[first_two].tolist(), poly.beta0[first_two].tolist(),
                                     poly.gamma0[first_two].tolist())
-    later = start_dcms(poly, v_wp, 2, kinds)  # xi_0,3 .. xi_0,n_phi
-    xi_0_3 = later[0] if later else v_wp[-1].tolist()
+    later = start_dcms(poly, v_wp, 2, kinds)  # xi_0,3 .. xi_0,n_phi, flat
+    xi_0_3 = later[:3] if later else v_wp[-1].tolist()
     v1, v3 = v_wp[0].tolist(), v_wp[2].tolist()
     # Per coordinate, in Python floats: three numbers each, not worth numpy calls.
     v2 = [((1.0 - a1) * p - g1 * (b2 * q + g2 * xi)) / (b1 + g1 * a2) for p, q, xi in zip(v1, v3, xi_0_3)]
     xi_0_2 = [a2 * p + b2 * q + g2 * xi for p, q, xi in zip(v2, v3, xi_0_3)]
     v_wp[1] = v2
     # xi_0,1 = v_wp,1: D2, now exact up to rounding
-    return v_wp, np.array([v1, xi_0_2, *later], dtype=float)
+    return v_wp, np.array(v1 + xi_0_2 + later, dtype=float).reshape(-1, 3)

@@ -58,6 +58,14 @@ class Push:
 
 
 @dataclasses.dataclass
+class TerrainBox:
+    """A fixed box in the world (a stair, a platform): ``center`` and ``size`` (x, y, z) [m]."""
+
+    center: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    size: List[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0, 0.1])
+
+
+@dataclasses.dataclass
 class WalkingConfig:
     """The walking plan (see :func:`dcm_drake.plan_walk`); ``n_steps = 0`` stands still.
 
@@ -113,6 +121,7 @@ class Scenario:
         walking: the walking plan (``n_steps = 0``: stand).
         controller: gains.
         pushes: external pushes (:class:`Push`).
+        terrain: fixed boxes on the ground (:class:`TerrainBox`), e.g. a staircase.
         friction: ground friction coefficient (static = dynamic).
         step_adjustment: move footsteps to recover from pushes (paper III-A).
         disturbance_observer: estimate and lean against sustained forces (paper III-C).
@@ -123,6 +132,7 @@ class Scenario:
     walking: WalkingConfig = dataclasses.field(default_factory=WalkingConfig)
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
     pushes: List[Push] = dataclasses.field(default_factory=list)
+    terrain: List[TerrainBox] = dataclasses.field(default_factory=list)
     friction: float = 1.0
     step_adjustment: bool = False
     disturbance_observer: bool = False
