@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from dcm_drake.method.swing import SwingParams, swing_reference
+from dcm_drake.method.swing import SwingParams, evaluate_quintic, quintic_to_rest, swing_reference
 
 START, TARGET = (0.0, -0.1, 0.0, 0.0), (0.5, -0.12, 0.1, 0.3)
 
@@ -48,3 +48,20 @@ def test_bad_arguments():
         swing_reference(START, TARGET, 0.0, 0.0, SwingParams())
     with pytest.raises(ValueError, match="lift_s"):
         swing_reference(START, TARGET, 1.0, 0.0, SwingParams(lift_s=0.6))
+
+
+def test_retarget_mid_swing_is_continuous_to_the_second_derivative():
+    params, T, t_switch = SwingParams(0.06), 0.8, 0.35
+    p, v, a, _ = swing_reference(START, TARGET, T, t_switch, params)
+    new_target = np.array([0.55, -0.2])  # the step adjuster moved the footstep
+    coeffs = quintic_to_rest(p[:2], v[:2], a[:2], new_target, T - t_switch)
+    p1, v1, a1 = evaluate_quintic(coeffs, 0.0)
+    np.testing.assert_allclose([p1, v1, a1], [p[:2], v[:2], a[:2]], atol=1e-12)
+    pe, ve, ae = evaluate_quintic(coeffs, T - t_switch)
+    np.testing.assert_allclose(pe, new_target, atol=1e-12)
+    np.testing.assert_allclose([ve, ae], 0.0, atol=1e-9)
+    h = 1e-6
+    for t in np.linspace(0.01, T - t_switch - 0.01, 9):
+        (pp, vp, _), (pm, vm, _), (_, v_, a_) = (evaluate_quintic(coeffs, t + h), evaluate_quintic(coeffs, t - h), evaluate_quintic(coeffs, t))
+        np.testing.assert_allclose(v_, (pp - pm) / (2 * h), atol=1e-5)
+        np.testing.assert_allclose(a_, (vp - vm) / (2 * h), atol=1e-4)

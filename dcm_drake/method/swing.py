@@ -99,3 +99,31 @@ def swing_reference(start, target, duration: float, t: float, params: SwingParam
         acceleration[2] += params.apex_height_m * ddh / duration**2
     yaw_change = math.remainder(target[3] - start[3], math.tau)
     return position, velocity, acceleration, start[3] + q * yaw_change
+
+
+def quintic_to_rest(p0, v0, a0, p1, duration: float) -> np.ndarray:
+    """Coefficients (6, dim) in local time of the quintic from ``(p0, v0, a0)`` to ``p1`` at rest.
+
+    Used to move a swing target while the foot is in the air: the new segment starts with the
+    current position, velocity and acceleration, so the reference does not jump in any of them,
+    and ends at the new target with zero velocity and acceleration.
+    """
+    if not duration > 0.0:
+        raise ValueError(f"the remaining swing time must be positive, got {duration}")
+    p0, v0, a0, p1 = (np.asarray(x, dtype=float) for x in (p0, v0, a0, p1))
+    T = duration
+    # What the cubic, quartic and quintic terms must add at T: position d, velocity e, acceleration f.
+    d, e, f = p1 - p0 - v0 * T - 0.5 * a0 * T * T, -v0 - a0 * T, -a0
+    c3 = (10.0 * d - 4.0 * e * T + 0.5 * f * T * T) / T**3
+    c4 = (-15.0 * d + 7.0 * e * T - f * T * T) / T**4
+    c5 = (6.0 * d - 3.0 * e * T + 0.5 * f * T * T) / T**5
+    return np.array([p0, v0, 0.5 * a0, c3, c4, c5])
+
+
+def evaluate_quintic(coeffs: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Position, velocity, acceleration of a :func:`quintic_to_rest` segment at local time ``t``."""
+    powers = t ** np.arange(6)
+    p = powers @ coeffs
+    v = (np.arange(1, 6) * powers[:5]) @ coeffs[1:]
+    a = (np.arange(2, 6) * np.arange(1, 5) * powers[:4]) @ coeffs[2:]
+    return p, v, a
