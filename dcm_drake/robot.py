@@ -3,10 +3,10 @@
 World frame: z up, x forward (walking direction), y left; SI units (m, kg, s, rad, N, N m)
 throughout the package.
 
-The model (``models/humanoid.urdf``) is a Toro-sized biped (75.6 kg, 1.73 m): floating base
-``pelvis``, two 6-DoF legs, a torso yaw joint, 3-DoF arms and a fixed head; every revolute joint
-has an actuator of the same name. Contact is only through four small spheres per foot at the sole
-corners. The URDF's header comment documents the sources and the joint sign convention (pitch
+The model (``models/humanoid.urdf``) is a Toro-sized biped (75.6 kg, 1.71 m in the nominal
+stance, 0.43 m thigh and shank): floating base ``pelvis``, two 6-DoF legs, a torso yaw joint,
+3-DoF arms and a fixed head; every revolute joint has an actuator of the same name. Contact is
+only through four small spheres per foot at the sole corners. The URDF's header comment documents the sources and the joint sign convention (pitch
 joints: positive = flexion; roll/yaw axes not mirrored).
 """
 
@@ -82,15 +82,17 @@ class HumanoidInfo:
     sole_half_width: float = 0.055
     #: Lateral distance of each sole centre from the mid-stance point in the standing pose.
     stance_half_width: float = 0.10
-    #: Standing pose: knees bent 0.40 rad; hip_pitch + ankle_pitch = knee keeps the pelvis upright
-    #: and the soles flat, and the 0.186/0.214 split puts the CoM over the sole centres.
+    #: Standing pose: knees bent 0.98 rad, so the hip-pitch-axis-to-ankle distance is 88 % of the
+    #: fully stretched leg (room to stretch in long steps and on stairs); CoM 0.922 m above the
+    #: soles. hip_pitch + ankle_pitch = knee keeps the pelvis upright and the soles flat, and the
+    #: 0.503/0.477 split puts the CoM over the sole centres.
     nominal_joint_angles: Mapping[str, float] = field(
         default_factory=lambda: MappingProxyType(
             {
                 **{f"{s}_{j}": 0.0 for s in SIDES for j in _LEG_JOINTS + _ARM_JOINTS},
-                **{f"{s}_hip_pitch": 0.186 for s in SIDES},
-                **{f"{s}_knee": 0.40 for s in SIDES},
-                **{f"{s}_ankle_pitch": 0.214 for s in SIDES},
+                **{f"{s}_hip_pitch": 0.503 for s in SIDES},
+                **{f"{s}_knee": 0.98 for s in SIDES},
+                **{f"{s}_ankle_pitch": 0.477 for s in SIDES},
                 **{f"{s}_elbow": 0.30 for s in SIDES},
                 "torso_yaw": 0.0,
             }

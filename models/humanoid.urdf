@@ -4,7 +4,7 @@
   Our own model, not DLR's: no CAD, only boxes/cylinders/spheres.
 
   Targets (DLR Toro, Englsberger et al., Humanoids 2014): 76.4 kg, 1.74 m. This model: 75.6 kg,
-  head top 1.73 m in the nominal stance (1.75 m with straight legs), CoM 0.94 m above the soles.
+  head top 1.71 m in the nominal stance (1.81 m with straight legs), CoM 0.922 m above the soles.
 
   Frames and units: SI units. Every link frame is x forward, y left, z up in the zero
   configuration (straight legs, arms hanging, torso upright); in the nominal stance the pelvis
@@ -20,8 +20,12 @@
     * Roll (about +x) and yaw (about +z) axes are NOT mirrored: the right-hand rule about the same
       axis on both sides. Positive hip_roll / ankle_roll / shoulder_roll tilt the child towards +y
       (abduction on the left, adduction on the right); the right side's limits are the left's mirrored.
-  Nominal stance (see dcm_drake/robot.py): knee 0.40, hip_pitch 0.186, ankle_pitch 0.214 rad (the
-  0.014 rad split off the symmetric 0.20/0.20 puts the CoM over the sole centres), elbow 0.30 rad.
+  Nominal stance (see dcm_drake/robot.py): knee 0.98, hip_pitch 0.503, ankle_pitch 0.477 rad (the
+  0.013 rad split off the symmetric 0.49/0.49 puts the CoM over the sole centres), elbow 0.30 rad.
+  Hip-pitch axis to ankle axes 2 * 0.43 * cos(0.49) = 0.759 m = 88 % of the 0.86 m maximum, so
+  the legs keep room to stretch in long steps and on stairs (the knee Jacobian stays well
+  conditioned). Static knee torque in that stance, half the weight on each sole centre: 60 N m
+  (limit 200 N m).
 
   Mass distribution. de Leva (1996) male segment fractions applied to 76.4 kg, and what we use:
       trunk        43.46 % = 33.2 kg -> pelvis 10.0 + torso 21.0 = 31.0 kg
@@ -31,17 +35,26 @@
       thigh        14.16 % = 10.8 kg -> 7.4 kg + hip drives 1.4 (yaw) + 2.2 (roll) = 11.0 kg
       shank         4.33 % =  3.3 kg -> 3.6 kg (ankle drives mounted high on the shank)
       foot          1.37 % =  1.0 kg -> 1.3 kg foot + 0.5 kg ankle cross (F/T sensor, sole plate)
-  CoM offsets: thigh CoM 0.17 m below the hip (de Leva: 41 % of the length), shank CoM 0.16 m below
-  the knee (de Leva 45 %, moved up for the drives), torso CoM 0.17 m above the waist joint (power
+  CoM offsets: thigh CoM 0.183 m below the hip (42.5 % of the length; de Leva: 41 %), shank CoM
+  0.172 m below the knee (40 %; de Leva 45 %, moved up for the drives), torso CoM 0.17 m above the waist joint (power
   electronics and computers low in the torso). Inertias: each link's mass spread over its main
-  primitive (solid box / cylinder / sphere formulas about the CoM), diagonal in the link frame.
+  primitive (solid box / cylinder / sphere formulas about the CoM), diagonal in the link frame;
+  thigh and shank: solid cylinders of the full segment length (0.43 m), r = 0.06 / 0.045 m.
 
-  Segment lengths: thigh 0.40 m, shank 0.40 m, ankle axes 0.09 m above the sole, hip centres
-  0.10 m lateral (feet 0.20 m apart), biacromial 0.44 m, upper arm 0.28 m, forearm 0.26 m.
+  Segment lengths: thigh 0.43 m, shank 0.43 m (hip pitch axis - knee - ankle axes), ankle axes
+  0.09 m above the sole, hip centres 0.10 m lateral (feet 0.20 m apart), biacromial 0.44 m,
+  upper arm 0.28 m, forearm 0.26 m. Thigh and shank from anthropometry for H = 1.74 m: Winter,
+  Biomechanics and Motor Control of Human Movement (4th ed. 2009, Fig. 4.1): thigh 0.245 H =
+  0.426 m, leg 0.246 H = 0.428 m; de Leva, J. Biomech. 29(9):1223-1230 (1996), male, stature
+  1.741 m: thigh 0.422 m (hip joint centre - knee joint centre), shank 0.434 m (knee joint centre
+  - lateral malleolus). Rounded to 0.43 m each. (The earlier 0.40 m legs had to stand at 98 % of
+  full extension to reach the 0.94 m CoM height.)
 
   Actuation (Toro-like magnitudes): effort hip/knee 150-200 N m, ankle pitch 150, ankle roll 100,
-  torso 150, shoulders 80, elbow 40 N m. Velocity limits 3.5 rad/s (hip/knee), 4 (ankle), 2 (torso),
-  3 (arms); Drake's simulation does not enforce velocity limits, they are for planners and checks.
+  torso 150, shoulders 80, elbow 40 N m. Ankle pitch range -0.9 (plantarflexion) to +0.9 rad
+  (dorsiflexion; was +0.6 with the shorter, straighter legs: the nominal stance alone now uses
+  0.48 rad and a trailing leg adds ~0.2 rad). Velocity limits 3.5 rad/s (hip/knee), 4 (ankle),
+  2 (torso), 3 (arms); Drake's simulation does not enforce velocity limits, they are for planners and checks.
   Viscous joint damping 1.0 N m s/rad (legs, torso) and 0.5 (arms): harmonic-drive friction order.
   Reflected rotor inertia: Toro's joints are ILM frameless motors with Harmonic Drive gears (LWR
   technology). Rotor plus wave generator ~3e-5 kg m^2 (legs, torso) and ~1e-5 (arms), gear ratio
@@ -252,16 +265,16 @@
     <limit lower="-0.45" upper="0.8" effort="200" velocity="3.5"/>
     <dynamics damping="1" friction="0"/>
   </joint>
-  <!-- Thigh incl. hip-pitch and knee drives; CoM 42 % of the length below the hip (de Leva). -->
+  <!-- Thigh incl. hip-pitch and knee drives; CoM 42.5 % of the length below the hip (de Leva 41 %). -->
   <link name="l_thigh">
     <inertial>
-      <origin xyz="0 0 -0.17" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.183" rpy="0 0 0"/>
       <mass value="7.4"/>
-      <inertia ixx="0.105327" ixy="0" ixz="0" iyy="0.105327" iyz="0" izz="0.01332"/>
+      <inertia ixx="0.120682" ixy="0" ixz="0" iyy="0.120682" iyz="0" izz="0.01332"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.2" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.06" length="0.34"/></geometry>
+      <origin xyz="0 0 -0.215" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.37"/></geometry>
       <material name="blue"/>
     </visual>
     <visual>
@@ -281,13 +294,13 @@
   <!-- Shank incl. ankle drives (mounted high to keep the distal mass low). -->
   <link name="l_shank">
     <inertial>
-      <origin xyz="0 0 -0.16" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.172" rpy="0 0 0"/>
       <mass value="3.6"/>
-      <inertia ixx="0.0498225" ixy="0" ixz="0" iyy="0.0498225" iyz="0" izz="0.003645"/>
+      <inertia ixx="0.0572925" ixy="0" ixz="0" iyy="0.0572925" iyz="0" izz="0.003645"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.2" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.045" length="0.35"/></geometry>
+      <origin xyz="0 0 -0.215" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.38"/></geometry>
       <material name="blue"/>
     </visual>
     <visual>
@@ -299,7 +312,7 @@
   <joint name="l_knee" type="revolute">
     <parent link="l_thigh"/>
     <child link="l_shank"/>
-    <origin xyz="0 0 -0.4" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.43" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="0" upper="2.3" effort="200" velocity="3.5"/>
     <dynamics damping="1" friction="0"/>
@@ -319,9 +332,9 @@
   <joint name="l_ankle_pitch" type="revolute">
     <parent link="l_shank"/>
     <child link="l_ankle_link"/>
-    <origin xyz="0 0 -0.4" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.43" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.9" upper="0.6" effort="150" velocity="4"/>
+    <limit lower="-0.9" upper="0.9" effort="150" velocity="4"/>
     <dynamics damping="1" friction="0"/>
   </joint>
   <!-- Foot: sole 0.22 x 0.11 m, sole plane 0.09 m below the ankle axes. Contact = only the four r = 0.01 m corner spheres; their lowest points are the sole corners. -->
@@ -512,16 +525,16 @@
     <limit lower="-0.8" upper="0.45" effort="200" velocity="3.5"/>
     <dynamics damping="1" friction="0"/>
   </joint>
-  <!-- Thigh incl. hip-pitch and knee drives; CoM 42 % of the length below the hip (de Leva). -->
+  <!-- Thigh incl. hip-pitch and knee drives; CoM 42.5 % of the length below the hip (de Leva 41 %). -->
   <link name="r_thigh">
     <inertial>
-      <origin xyz="0 0 -0.17" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.183" rpy="0 0 0"/>
       <mass value="7.4"/>
-      <inertia ixx="0.105327" ixy="0" ixz="0" iyy="0.105327" iyz="0" izz="0.01332"/>
+      <inertia ixx="0.120682" ixy="0" ixz="0" iyy="0.120682" iyz="0" izz="0.01332"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.2" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.06" length="0.34"/></geometry>
+      <origin xyz="0 0 -0.215" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.37"/></geometry>
       <material name="blue"/>
     </visual>
     <visual>
@@ -541,13 +554,13 @@
   <!-- Shank incl. ankle drives (mounted high to keep the distal mass low). -->
   <link name="r_shank">
     <inertial>
-      <origin xyz="0 0 -0.16" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.172" rpy="0 0 0"/>
       <mass value="3.6"/>
-      <inertia ixx="0.0498225" ixy="0" ixz="0" iyy="0.0498225" iyz="0" izz="0.003645"/>
+      <inertia ixx="0.0572925" ixy="0" ixz="0" iyy="0.0572925" iyz="0" izz="0.003645"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.2" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.045" length="0.35"/></geometry>
+      <origin xyz="0 0 -0.215" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.38"/></geometry>
       <material name="blue"/>
     </visual>
     <visual>
@@ -559,7 +572,7 @@
   <joint name="r_knee" type="revolute">
     <parent link="r_thigh"/>
     <child link="r_shank"/>
-    <origin xyz="0 0 -0.4" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.43" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="0" upper="2.3" effort="200" velocity="3.5"/>
     <dynamics damping="1" friction="0"/>
@@ -579,9 +592,9 @@
   <joint name="r_ankle_pitch" type="revolute">
     <parent link="r_shank"/>
     <child link="r_ankle_link"/>
-    <origin xyz="0 0 -0.4" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.43" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.9" upper="0.6" effort="150" velocity="4"/>
+    <limit lower="-0.9" upper="0.9" effort="150" velocity="4"/>
     <dynamics damping="1" friction="0"/>
   </joint>
   <!-- Foot: sole 0.22 x 0.11 m, sole plane 0.09 m below the ankle axes. Contact = only the four r = 0.01 m corner spheres; their lowest points are the sole corners. -->

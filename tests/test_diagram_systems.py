@@ -76,3 +76,11 @@ def test_pushes_ramp_and_apply_at_the_body(plant_and_q0):
         ExternalPushes(plant, [Push(body="tail")])
     with pytest.raises(ValueError, match="ramp_s"):
         Scenario(pushes=[Push(duration_s=0.1, ramp_s=0.1)]).validate()
+
+
+def test_default_vrp_height_is_the_models_standing_com_height(plant_and_q0):
+    plant, q0 = plant_and_q0
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q0)
+    com_height = plant.CalcCenterOfMassPositionInWorld(context)[2]
+    assert Scenario().controller.dz_vrp == pytest.approx(com_height, abs=1e-3)

@@ -75,6 +75,30 @@ def test_standing_com_and_height(model):
     assert 1.65 <= top <= 1.80
 
 
+def test_stance_keeps_leg_extension_reserve(model):
+    """The nominal knee bend leaves the legs room to stretch (long steps, stairs): the hip pitch
+    axis is at most ~88 % of the straight-leg distance from the ankle axes, with an upright pelvis
+    and flat soles (hip_pitch + ankle_pitch = knee)."""
+    plant, _, _, context = model
+    angles = HUMANOID.nominal_joint_angles
+    for side in SIDES:
+        assert angles[f"{side}_hip_pitch"] + angles[f"{side}_ankle_pitch"] == \
+            pytest.approx(angles[f"{side}_knee"])
+        knee = plant.GetJointByName(f"{side}_knee")
+        ankle = plant.GetJointByName(f"{side}_ankle_pitch")
+        full = (np.linalg.norm(knee.frame_on_parent().GetFixedPoseInBodyFrame().translation())
+                + np.linalg.norm(ankle.frame_on_parent().GetFixedPoseInBodyFrame().translation()))
+        p_hip = plant.GetBodyByName(f"{side}_thigh").EvalPoseInWorld(context).translation()
+        p_ankle = plant.GetBodyByName(f"{side}_ankle_link").EvalPoseInWorld(context).translation()
+        assert np.linalg.norm(p_hip - p_ankle) <= 0.885 * full
+        # Pitch joints keep >= 0.3 rad to their limits in the stance (walking and stairs need it).
+        for name in ("hip_pitch", "knee", "ankle_pitch"):
+            joint = plant.GetJointByName(f"{side}_{name}")
+            angle = angles[joint.name()]
+            assert joint.position_lower_limits()[0] + 0.3 <= angle <= \
+                joint.position_upper_limits()[0] - 0.3
+
+
 def test_legs_are_six_revolute_dof_chains(model):
     plant, _, _, _ = model
     joint_to_child = {j.child_body().name(): j for j in revolute_joints(plant)}
@@ -157,7 +181,11 @@ def test_pd_held_stance_is_steady():
                 np.array([f.CalcPoseInWorld(plant_context).translation()[:2] for f in soles]))
 
     height0, feet0 = observe()
-    simulator.AdvanceTo(1.5)
+    # The PD has no gravity feed-forward, so the pose first sags into contact (knee ~60 N m /
+    # 2000 N m/rad) and sways at ~1 Hz; the sway decays at the same rate as with the former
+    # straighter 0.40 m legs, but starts ~4x larger in the deeper 0.98 rad knee stance, hence
+    # 2.5 s (was 1.5 s) before checking that it has settled.
+    simulator.AdvanceTo(2.5)
     height, feet = observe()
     assert abs(height - height0) < 0.02
     assert np.max(np.linalg.norm(feet - feet0, axis=1)) < 2e-3

@@ -310,8 +310,14 @@ def test_static_standing_single_update():
     assert np.all(np.isfinite(tau))
     assert np.all(np.abs(tau) <= PARAMS.torque_limit_fraction * c.torque_limits + 1e-9)
     assert updated.get_vector(2).value()[0] == 0
-    # The ankles carry the CoM offset: not all torques are zero, but they are modest.
-    assert np.max(np.abs(tau)) < 50.0
+    # The crouched stance loads the knees (~60 N m each, half the weight on a ~0.16 m lever), so
+    # not all torques are zero, but a static stance needs well under half of every effort limit ...
+    assert 10.0 < np.max(np.abs(tau)) and np.all(np.abs(tau) < 0.5 * c.torque_limits)
+    # ... and the symmetric stance gives the same pitch torques on both legs.
+    names = HUMANOID.actuated_joint_names
+    for joint in ("hip_pitch", "knee", "ankle_pitch"):
+        left, right = tau[names.index(f"l_{joint}")], tau[names.index(f"r_{joint}")]
+        assert abs(left - right) < 0.02 * max(abs(left), 1.0), (joint, left, right)
     # Each foot's CoP (in its foot frame) inside the sole; forces within the QP's pyramid.
     for i, side in enumerate(SIDES):
         f = result.forces[4 * i:4 * i + 4]

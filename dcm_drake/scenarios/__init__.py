@@ -103,7 +103,7 @@ class ControllerConfig:
     """
 
     k_xi: List[float] = dataclasses.field(default_factory=lambda: [3.0, 3.0, 3.0])
-    dz_vrp: float = 0.943
+    dz_vrp: float = 0.922
     whole_body: WholeBodyControllerParams = dataclasses.field(default_factory=WholeBodyControllerParams)
 
     @property
