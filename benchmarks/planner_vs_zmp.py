@@ -23,7 +23,7 @@ from dcm_drake import plan_from_footsteps, plan_walk  # noqa: E402
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--repeats", type=int, default=200)
+    parser.add_argument("--repeats", type=int, default=2000)
     args = parser.parse_args()
     # ZmpPlanner warns on every Plan() that the spline does not end "stationary" (it checks the
     # ZMP's end derivatives to a tolerance our cubic meets only approximately); silence the noise.

@@ -94,9 +94,10 @@ def _order_constants(order: int):
     With ``x = b/T``, ``b^j f^(j)(t) = sum_m F^(j)_m x^(m+j) b^-m t^m``, where ``F^(j)_m`` is the
     ``s^m`` coefficient of the j-th s-derivative of Table I's ``F(s)``. Each polynomial of
     POLYNOMIALS is ``b^-k sum_j w_j b^j f^(j)`` for fixed weights ``w_j`` and ``k`` (see below), so its
-    coefficient of ``t^m`` is ``b^-(m+k) sum_n G[m, n] x^n``: one product with the powers of ``x``.
-    Returns ``G`` transposed (7, n, m), the exponents ``-(m+k)`` (7, 1, m), and ``S`` (n, 2) with
-    ``sigma(0) = sum_j F^(j)(0) x^j`` and ``sigma(T) = sum_j F^(j)(1) x^j`` as its columns.
+    coefficient of ``t^m`` is ``b^-(m+k) sum_n G[m, n] x^n``: linear in the powers of ``x``; so is
+    ``sigma(T) = sum_j F^(j)(1) x^j``. Returns the matrix ``M`` (n, 7 m + 1) that maps the powers
+    ``x^n`` to all coefficients ``G x`` (columns in the order of POLYNOMIALS, then m) and, last,
+    to ``sigma(T)``; the exponents ``-(m+k)`` (7, 1, m) and the powers ``0 .. order``.
     """
     rows, d = [], _TABLE_I_IN_S[order]
     for _ in range(order + 1):
@@ -108,13 +109,13 @@ def _order_constants(order: int):
     # rho = sum_(j even) b^j f^(j); rho_dot = (sigma - rho)/b: the weights w_j and the k of b^-k.
     weights = np.array([j == 0, j == 1, j == 2, j >= 0, j >= 1, j % 2 == 0, j % 2 == 1], dtype=float)
     k = np.array([0, 1, 2, 0, 1, 0, 1])
-    G = np.zeros((len(POLYNOMIALS), order + 1, order + 1))
+    G = np.zeros((len(POLYNOMIALS), order + 1, order + 1))  # G[p, m, n]
     for jj in range(order + 1):
         for m in range(order + 1 - jj):
             G[:, m, m + jj] = weights[:, jj] * rows[jj, m]
+    M = np.column_stack([G.reshape(-1, order + 1).T, rows.sum(axis=1)])  # F^(j)(1) = sum_m F^(j)_m
     exponents = -(j[None, :] + k[:, None])[:, None, :].astype(float)  # float powers: faster in numpy
-    ends = np.column_stack([rows[:, 0], rows.sum(axis=1)])  # F^(j)(0), F^(j)(1)
-    return G.transpose(0, 2, 1).copy(), exponents, j.astype(float), ends
+    return M, exponents, j.astype(float)
 
 
 def phase_polynomials(order: int, durations, b: float) -> PhasePolynomials:
@@ -126,11 +127,12 @@ def phase_polynomials(order: int, durations, b: float) -> PhasePolynomials:
     """
     order, b = check_order(order), check_time_constant(b)
     T = np.asarray(durations, dtype=float)
-    G_t, exponents, powers, ends = _order_constants(order)
-    x_powers = (b / T)[:, None] ** powers  # (n_phi, order + 1)
-    polynomials = (x_powers @ G_t) * b**exponents  # (7, n_phi, order + 1)
-    sigma_start, sigma_end = (x_powers @ ends).T  # sigma at t = 0 and t = T
-    gamma0 = np.exp(-T / b)
+    M, exponents, powers = _order_constants(order)
+    products = np.power.outer(b / T, powers) @ M  # (n_phi, 7 (order + 1) + 1)
+    # (n_phi, 7 m) -> (7, n_phi, m), then the factors b^-(m+k)
+    polynomials = products[:, :-1].reshape(T.size, len(POLYNOMIALS), order + 1).transpose(1, 0, 2) * b**exponents
+    sigma_start, sigma_end = polynomials[3, :, 0], products[:, -1]  # sigma at t = 0 and t = T
+    gamma0 = np.exp(T * (-1.0 / b))
     beta0 = sigma_start - gamma0 * sigma_end
     return PhasePolynomials(
         polynomials=polynomials,

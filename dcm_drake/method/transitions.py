@@ -69,12 +69,12 @@ def solve_d2_waypoint(v_wp: np.ndarray, poly, kinds=None) -> tuple[np.ndarray, n
     # xi_0,1 = v_wp,1. Waypoint 2 enters only phases 1 and 2, so with xi_0,3 from the backward
     # iteration of the later phases, (15) for phases 2 and 1 gives
     #   xi_0,1 = alpha0_1 v_1 + beta0_1 v_2 + gamma0_1 (alpha0_2 v_2 + beta0_2 v_3 + gamma0_2 xi_0,3).
-    first_two = [0, 1] if kinds is None else kinds[:2]
-    (a1, a2), (b1, b2), (g1, g2) = (poly.alpha0[first_two].tolist(), poly.beta0[first_two].tolist(),
-                                    poly.gamma0[first_two].tolist())
+    k1, k2 = (0, 1) if kinds is None else kinds[:2].tolist()
+    alpha0, beta0, gamma0 = poly.alpha0.tolist(), poly.beta0.tolist(), poly.gamma0.tolist()
+    (a1, a2), (b1, b2), (g1, g2) = (alpha0[k1], alpha0[k2]), (beta0[k1], beta0[k2]), (gamma0[k1], gamma0[k2])
     later = start_dcms(poly, v_wp, 2, kinds)  # xi_0,3 .. xi_0,n_phi, flat
     xi_0_3 = later[:3] if later else v_wp[-1].tolist()
-    v1, v3 = v_wp[0].tolist(), v_wp[2].tolist()
+    v1, _, v3 = v_wp[:3].tolist()
     # Per coordinate, in Python floats: three numbers each, not worth numpy calls.
     v2 = [((1.0 - a1) * p - g1 * (b2 * q + g2 * xi)) / (b1 + g1 * a2) for p, q, xi in zip(v1, v3, xi_0_3)]
     xi_0_2 = [a2 * p + b2 * q + g2 * xi for p, q, xi in zip(v2, v3, xi_0_3)]

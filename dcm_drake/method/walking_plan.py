@@ -137,16 +137,20 @@ class FootstepLimits:
 
     def check_all(self, steps, stances) -> None:
         """Checks every step against its stance foot; raises on the first one out of reach."""
+        # The fast path, on Python floats; check() explains a failure. (Limits read once: a plan
+        # checks every step, and attribute look-ups in the loop would cost as much as the maths.)
+        forward_range, width_range = (-self.max_backward_m, self.max_forward_m), (self.min_width_m, self.max_width_m)
+        max_turn, max_rise = self.max_turn_rad, self.max_rise_m
         for index, (step, stance) in enumerate(zip(steps, stances)):
             (x, y, z, yaw), (sx, sy, sz, syaw) = step.pose, stance.pose
             c, s = math.cos(syaw), math.sin(syaw)
             forward, lateral = c * (x - sx) + s * (y - sy), -s * (x - sx) + c * (y - sy)
             width = lateral if step.side == "left" else -lateral
             if not (
-                -self.max_backward_m <= forward <= self.max_forward_m
-                and self.min_width_m <= width <= self.max_width_m
-                and abs(math.remainder(yaw - syaw, math.tau)) <= self.max_turn_rad
-                and abs(z - sz) <= self.max_rise_m
+                forward_range[0] <= forward <= forward_range[1]
+                and width_range[0] <= width <= width_range[1]
+                and abs(math.remainder(yaw - syaw, math.tau)) <= max_turn
+                and abs(z - sz) <= max_rise
             ):
                 self.check(step, stance, index)
 
@@ -304,11 +308,9 @@ def plan_from_footsteps(
 
 def _phase_kinds(n_steps: int) -> np.ndarray:
     """Which duration each phase has, as indices into ``[init-a/b, single, double, final]``."""
-    kinds = np.empty(2 * n_steps + 2, dtype=np.intp)
-    kinds[:2] = 0  # init-a, init-b: half the initial transfer each
-    kinds[2::2], kinds[3::2] = 1, 2  # single support k, double support k
-    kinds[-1] = 3  # the final transfer replaces the last double support
-    return kinds
+    # init-a, init-b, then single and double support of each step, but the final transfer replaces
+    # the last double support.
+    return np.array([0, 0, *[1, 2] * (n_steps - 1), 1, 3], dtype=np.intp)
 
 
 def _standing_vrp(left: Footstep, right: Footstep, dz_vrp: float) -> list:
@@ -320,7 +322,8 @@ def _standing_vrp(left: Footstep, right: Footstep, dz_vrp: float) -> list:
 def _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel) -> np.ndarray:
     """(2 n + 3, 3) waypoints ``v_ini, w2, F_1, F_1', ..., F_n, F_n', v_end``; ``w2`` is left 0 for D2.
 
-    Built in Python floats (a few per footstep) and converted once: cheaper than numpy calls.
+    Built in Python floats (a few per footstep) and converted once: for a few dozen numbers that
+    is cheaper than numpy calls on tiny arrays.
     """
     flat = _standing_vrp(initial_feet["left"], initial_feet["right"], dz_vrp) + [0.0, 0.0, 0.0]
     half_travel = 0.5 * ss_vrp_travel
