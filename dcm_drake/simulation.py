@@ -95,6 +95,25 @@ class SimulationResult:
             errors.append(np.linalg.norm(landed[:2] - phase.swing_target.position[:2]))
         return np.array(errors)
 
+    def stance_slip(self, settle_s: float = 0.05) -> float:
+        """Largest horizontal motion [m] of a sole while it stands: from ``settle_s`` after each
+        touchdown (or the start) to its next lift-off (or the end of the run)."""
+        start, worst = self.scenario.walking.start_s, 0.0
+        for side in ("left", "right"):
+            frame = self.plant.GetFrameByName(f"{side[0]}_sole")
+            positions = self.frame_positions(frame)
+            stand_from = 0.0
+            swings = [p for p in self.plan.contact_schedule if p.swing_side == side]
+            for lift_off, touch_down in [(start + p.start_s, start + p.end_s + settle_s) for p in swings] + [(self.simulated_s, None)]:
+                window = (self.times >= stand_from) & (self.times <= min(lift_off, self.simulated_s))
+                if window.any():
+                    drift = np.linalg.norm(positions[window, :2] - positions[window][0, :2], axis=1).max()
+                    worst = max(worst, float(drift))
+                if touch_down is None or touch_down > self.simulated_s:
+                    break
+                stand_from = touch_down
+        return worst
+
     def summary(self) -> str:
         """A few lines: fell or not, distance walked, DCM tracking, landing accuracy, speed."""
         com = self.logs["com"]
@@ -111,6 +130,7 @@ class SimulationResult:
                 if landing.size
                 else "footstep landing error: no footsteps"
             ),
+            f"stance foot slip: max {self.stance_slip() * 1000:.2f} mm",
             f"QP failures: {int(self.logs['qp_failures'][-1, 0])}",
             f"real-time factor: {self.realtime_factor:.2f}x ({self.wall_time_s:.1f} s wall)",
         ]

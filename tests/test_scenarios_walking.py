@@ -61,3 +61,64 @@ def test_starting_and_stopping_cause_no_jumps(short_walk):
     # and the commanded VRP moves less than 2 mm a tick (2 m/s) there
     change = per_tick_change(result.logs["vrp_cmd"])
     assert change[(windows["start"] | windows["stop"])[1:]].max() < 2e-3
+
+
+WALKS = ("walk_forward", "walk_turn", "walk_sideways", "stairs_up")
+
+
+@pytest.fixture(scope="module")
+def walks():
+    cache = {}
+
+    def run(name):
+        if name not in cache:
+            cache[name] = simulate(load_scenario(name))
+        return cache[name]
+
+    return run
+
+
+@pytest.mark.parametrize("name", WALKS)
+def test_walks_complete_land_accurately_and_track_the_dcm(walks, name):
+    result = walks(name)
+    assert not result.fell, result.summary()
+    assert result.simulated_s == pytest.approx(result.scenario.duration_s)
+    landing = result.landing_errors()
+    assert landing.size == len(result.plan.footsteps)
+    assert landing.max() < 0.01, landing  # every foot lands within 1 cm of its footstep
+    rms, _ = result.dcm_error()
+    assert rms < 0.02, rms
+    assert result.stance_slip() < 0.002
+    assert result.logs["qp_failures"][-1, 0] == 0
+    # the robot ends standing where the plan ends (CoM over the middle of the final feet)
+    final = result.plan.final_feet
+    middle = 0.5 * (final["left"].position + final["right"].position)
+    np.testing.assert_allclose(result.logs["com"][-1, :2], middle[:2], atol=0.01)
+
+
+def test_turn_ends_facing_left(walks):
+    result = walks("walk_turn")
+    pelvis = result.plant.GetBodyByName("pelvis")
+    context = result.plant.CreateDefaultContext()
+    result.plant.SetPositionsAndVelocities(context, result.logs["plant_state"][-1])
+    rotation = result.plant.EvalBodyPoseInWorld(context, pelvis).rotation().matrix()
+    assert np.degrees(np.arctan2(rotation[1, 0], rotation[0, 0])) == pytest.approx(90.0, abs=3.0)
+
+
+def test_stairs_end_on_the_top_stair(walks):
+    result = walks("stairs_up")
+    soles = [result.frame_positions(result.plant.GetFrameByName(f"{s}_sole"), slice(-1, None))[0] for s in "lr"]
+    for sole in soles:
+        assert sole[2] == pytest.approx(0.3, abs=0.005)
+    assert result.logs["com"][-1, 2] == pytest.approx(0.3 + result.scenario.controller.dz_vrp, abs=0.01)
+
+
+@pytest.mark.slow
+def test_walk_long_sixty_seconds_without_a_fall_or_drift():
+    result = simulate(load_scenario("walk_long"))
+    assert not result.fell, result.summary()
+    assert result.simulated_s >= 60.0
+    assert result.landing_errors().max() < 0.01
+    assert result.stance_slip() < 0.002
+    rms, _ = result.dcm_error()
+    assert rms < 0.02

@@ -285,7 +285,16 @@ class DcmTrajectory:
         ``xdot = -(x - xi)/b`` (2) exactly for the DCM (10): ``rho = sum_j (-b)^j sigma^(j)`` answers
         the polynomial part, ``c/2`` the exponential part; ``K`` matches the phase's start CoM.
         """
-        com0 = self.dcm_phase_start[0] if com0 is None else np.asarray(com0, dtype=float)
+        if com0 is None:  # the common case (a 1 kHz loop): computed once
+            return self._default_com_constants
+        return self._com_constants_from(com0)
+
+    @functools.cached_property
+    def _default_com_constants(self) -> np.ndarray:
+        return self._com_constants_from(self.dcm_phase_start[0])
+
+    def _com_constants_from(self, com0) -> np.ndarray:
+        com0 = np.asarray(com0, dtype=float)
         if com0.shape != (3,) or not np.all(np.isfinite(com0)):
             raise ValueError(f"com0 must be a finite 3-vector, got {com0!r}")
         key = com0.tobytes()
@@ -310,6 +319,10 @@ class DcmTrajectory:
     def com_dot(self, t, com0=None) -> np.ndarray:
         """CoM reference velocity [m/s]."""
         return self._com_and_velocity(t, com0)[1]
+
+    def com_and_velocity(self, t: float, com0=None) -> tuple[np.ndarray, np.ndarray]:
+        """``(com(t), com_dot(t))`` at one time, computed together."""
+        return self._com_and_velocity(t, com0)
 
     def _com_and_velocity(self, t, com0):
         K = self._com_phase_constants(com0)

@@ -85,6 +85,7 @@ class DcmPlanner(LeafSystem):
         t = float(time) - self._start_time_s
         trajectory = self._plan.trajectory
         vrp, dcm, dcm_dot = trajectory.evaluate(t)
+        com, com_dot = trajectory.com_and_velocity(t)
         index = min(max(bisect.bisect_right(self._phase_starts, t) - 1, 0), len(self._phase_starts) - 1)
         phase, constant = self._plan.contact_schedule[index], self._phase_outputs[index]
         foot_refs, progress = constant["foot_refs"], 0.0
@@ -103,8 +104,8 @@ class DcmPlanner(LeafSystem):
             "vrp_ref": vrp,
             "dcm_ref": dcm,
             "dcm_ref_dot": dcm_dot,
-            "com_ref": trajectory.com(t),
-            "com_ref_dot": trajectory.com_dot(t),
+            "com_ref": com,
+            "com_ref_dot": com_dot,
             "contact_state": constant["contact_state"],
             "foot_targets": constant["foot_targets"],
             "foot_refs": foot_refs,
