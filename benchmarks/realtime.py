@@ -47,7 +47,7 @@ def tick_costs(diagram, simulator, names, ticks=400):
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=3.0, help="simulated seconds per run")
-    parser.add_argument("--scenarios", nargs="+", default=["stand"])
+    parser.add_argument("--scenarios", nargs="+", default=["stand", "walk_forward"])
     args = parser.parse_args()
 
     pd, plant, _, q0 = pd_standing_diagram()

@@ -343,22 +343,35 @@ class DcmTrajectory:
 
     # ----------------------------------------------------------------------------- matrices (20)-(23)
     @functools.cached_property
-    def _scalar_maps(self) -> tuple[np.ndarray, np.ndarray]:
+    def boundary_maps(self) -> tuple[np.ndarray, np.ndarray]:
+        """Scalar (n_phi, n_wp) maps to the phase start and end DCMs: ``A_xi0 = kron(start, I3)``,
+        ``A_xiT = kron(end, I3)`` (see :func:`boundary_dcm_maps`)."""
         return boundary_dcm_maps(self._durations, self.b, self.order)
 
     @functools.cached_property
     def A_xi0(self) -> np.ndarray:
         """(3 n_phi, 3 n_wp) map from stacked waypoints to the phase start DCMs (20)."""
-        return np.kron(self._scalar_maps[0], _I3)
+        return np.kron(self.boundary_maps[0], _I3)
 
     @functools.cached_property
     def A_xiT(self) -> np.ndarray:
         """(3 n_phi, 3 n_wp) map from stacked waypoints to the phase end DCMs (21)."""
-        return np.kron(self._scalar_maps[1], _I3)
+        return np.kron(self.boundary_maps[1], _I3)
 
     def A_xi(self, t) -> np.ndarray:
         """(3, 3 n_wp) matrix ``A_xi,phi(t)`` of (22)-(23): ``dcm(t) = A_xi(t) @ v_wp``."""
         return np.kron(self.dcm_weights(t), _I3)
+
+    def vrp_weights(self, t) -> np.ndarray:
+        """(n_wp,) scalar weights of each waypoint in ``vrp(t)`` (5): ``vrp(t) = weights @ waypoints``."""
+        phi, tl, held = self.locate(t)
+        weights = np.zeros(self.n_waypoints)
+        if held and t > 0.0:
+            weights[-1] = 1.0
+            return weights
+        f = polyval(self._f[self._kind[phi]], tl)
+        weights[phi], weights[phi + 1] = 1.0 - f, f
+        return weights
 
     def dcm_weights(self, t) -> np.ndarray:
         """(n_wp,) scalar weights of each waypoint in ``dcm(t)``; ``A_xi(t) = kron(weights, I3)``."""
@@ -368,7 +381,7 @@ class DcmTrajectory:
             weights[-1] = 1.0
             return weights
         alpha, beta, gamma = self._weights(phi, tl)
-        weights += gamma * self._scalar_maps[1][phi]  # (23)
+        weights += gamma * self.boundary_maps[1][phi]  # (23)
         weights[phi] += alpha
         weights[phi + 1] += beta
         return weights
