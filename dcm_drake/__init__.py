@@ -23,6 +23,7 @@ _LAZY = {
     "WholeBodyControllerParams": "dcm_drake.systems.whole_body_controller",
     "CentroidalStateEstimator": "dcm_drake.systems.centroidal",
     "DcmTrackingController": "dcm_drake.systems.dcm_tracking",
+    "DisturbanceObserver": "dcm_drake.systems.disturbance_observer",
     "ExternalPushes": "dcm_drake.systems.pushes",
     "build_walking_diagram": "dcm_drake.diagram",
     "Scenario": "dcm_drake.scenarios",

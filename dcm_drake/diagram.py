@@ -31,6 +31,7 @@ from dcm_drake.method.swing import SwingParams
 from dcm_drake.method.walking_plan import (
     ContactPhase,
     Footstep,
+    FootstepLimits,
     GaitTiming,
     WalkingPlan,
     plan_from_footsteps,
@@ -50,6 +51,7 @@ from dcm_drake.systems.dcm_tracking import DcmTrackingController
 from dcm_drake.systems.meshcat_overlay import POINTS, MeshcatOverlay
 from dcm_drake.systems.planner import DcmPlanner
 from dcm_drake.systems.pushes import ExternalPushes
+from dcm_drake.systems.step_adjuster import StepAdjuster
 from dcm_drake.systems.whole_body_controller import WholeBodyController
 
 CONTROL_PERIOD = 1e-3  # s: the planner and whole-body controller update at 1 kHz
@@ -157,8 +159,19 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
     for system in (estimator, controller, pushes):
         builder.Connect(state, system.GetInputPort("plant_state"))
     builder.Connect(estimator.GetOutputPort("dcm"), tracking.GetInputPort("dcm"))
-    for name in ("dcm_ref", "vrp_ref"):
-        builder.Connect(planner.GetOutputPort(name), tracking.GetInputPort(name))
+    references = {name: planner.GetOutputPort(name) for name in ("dcm_ref", "vrp_ref")}
+    adjuster = None
+    if scenario.step_adjustment:
+        # (41): track the references adapted to the footstep adjustments, which move the swing foot.
+        adjuster = builder.AddNamedSystem(
+            "step_adjuster",
+            StepAdjuster(plan, FootstepLimits(), period=CONTROL_PERIOD, start_time_s=scenario.walking.start_s),
+        )
+        builder.Connect(estimator.GetOutputPort("dcm"), adjuster.GetInputPort("dcm"))
+        builder.Connect(adjuster.GetOutputPort("footstep_offsets"), planner.GetInputPort("footstep_offsets"))
+        references = {"dcm_ref": adjuster.GetOutputPort("dcm_adj"), "vrp_ref": adjuster.GetOutputPort("vrp_adj")}
+    for name, port in references.items():
+        builder.Connect(port, tracking.GetInputPort(name))
     builder.Connect(tracking.GetOutputPort("vrp_cmd"), controller.GetInputPort("vrp_cmd"))
     for name in ("contact_state", "foot_refs", "torso_rpy_ref"):
         builder.Connect(planner.GetOutputPort(name), controller.GetInputPort(name))
@@ -182,6 +195,9 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
         "push_force": pushes.GetOutputPort("total_force"),
         "contact_results": plant.get_contact_results_output_port(),
     }
+    if adjuster is not None:
+        for name in ("dv_adj", "dcm_adj", "vrp_adj", "d_phi", "footstep_offsets"):
+            exports[name] = adjuster.GetOutputPort(name)
     for name, port in exports.items():
         builder.ExportOutput(port, name)
 

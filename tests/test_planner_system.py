@@ -31,7 +31,8 @@ def test_ports_and_periodic_update(plan):
     planner = DcmPlanner(plan)
     for name, size in PORTS.items():
         assert planner.GetOutputPort(name).size() == size
-    assert planner.num_input_ports() == 0
+    assert planner.num_input_ports() == 1  # footstep_offsets, optional (from the step adjuster)
+    assert planner.GetInputPort("footstep_offsets").size() == 3 * len(plan.footsteps)
     assert planner.GetUniquePeriodicDiscreteUpdateAttribute().period_sec() == pytest.approx(1e-3)
 
 
@@ -83,3 +84,40 @@ def test_sample_and_state_agree_in_a_bare_context(plan):
 def test_bad_arguments_raise(plan, kwargs):
     with pytest.raises(ValueError):
         DcmPlanner(plan, **kwargs)
+
+
+def test_moving_a_footstep_mid_swing_keeps_the_swing_smooth(plan):
+    """A footstep offset that jumps mid-swing bends the swing-foot path: continuous position,
+    velocity and acceleration, and the foot lands on the moved target. Zero offsets change nothing."""
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    swing = [p for p in plan.contact_schedule if p.swing_side][1]  # footstep 1, the left foot
+    t_jump = swing.start_s + 0.4 * swing.duration_s
+    runs = {}
+    for label, offset in (("zero", 0.0), ("moved", 0.05)):
+        builder = DiagramBuilder()
+        planner = builder.AddSystem(DcmPlanner(plan))
+        offsets = np.zeros(3 * len(plan.footsteps))
+        source = builder.AddSystem(ConstantVectorSource(offsets))
+        builder.Connect(source.get_output_port(), planner.GetInputPort("footstep_offsets"))
+        logger = LogVectorOutput(planner.GetOutputPort("foot_refs"), builder, 1e-3)
+        diagram = builder.Build()
+        simulator = Simulator(diagram)
+        simulator.AdvanceTo(t_jump)
+        moved = offsets.copy()
+        moved[3 * 1 + 1] = offset  # footstep 1 moves 5 cm to the left, all at once
+        source.get_mutable_source_value(source.GetMyContextFromRoot(simulator.get_mutable_context())).set_value(moved)
+        simulator.AdvanceTo(swing.end_s + 0.2)
+        log = logger.FindLog(simulator.get_context())
+        runs[label] = (log.sample_times(), log.data().T[:, :10])  # the left foot's refs
+    times, zero = runs["zero"]
+    nominal = np.array([planner_sample for planner_sample in (DcmPlanner(plan).sample(t)["foot_refs"][:10] for t in times)])
+    np.testing.assert_allclose(zero, nominal, atol=1e-9)
+    _, moved = runs["moved"]
+    p, v, a = moved[:, 0:3], moved[:, 3:6], moved[:, 6:9]
+    dt = 1e-3
+    assert np.abs(np.diff(p, axis=0)).max() < 2.0 * np.abs(v).max() * dt + 1e-9  # no position jump
+    np.testing.assert_allclose(np.diff(p, axis=0) / dt, 0.5 * (v[1:] + v[:-1]), atol=5e-3)  # v is p's rate
+    assert np.abs(np.diff(a, axis=0)).max() < 0.5  # m/s^2 per tick: no acceleration jump
+    landed = times > swing.end_s
+    np.testing.assert_allclose(p[landed, 1], plan.footsteps[1].position[1] + 0.05, atol=1e-9)

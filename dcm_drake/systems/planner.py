@@ -8,7 +8,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dcm_drake.method.swing import SwingParams, swing_reference
+from dcm_drake.method.swing import SwingParams, evaluate_quintic, quintic_to_rest, swing_reference
 from dcm_drake.method.walking_plan import SIDES, WalkingPlan
 
 # Output ports, each backed by its own discrete-state group: name -> size.
@@ -57,10 +57,27 @@ class DcmPlanner(LeafSystem):
         # Per contact phase (looked up by bisection): what stays constant through the phase.
         self._phase_starts = [phase.start_s for phase in plan.contact_schedule]
         self._phase_outputs = [self._constant_outputs(phase) for phase in plan.contact_schedule]
+        # For each single support: the indices (in plan.footsteps; -1: an initial foot) of the
+        # footsteps the swing foot leaves and lands on, to apply the step adjuster's offsets.
+        index = {id(step): k for k, step in enumerate(plan.footsteps)}
+        self._swing_indices = [
+            (index.get(id(phase.swing_start), -1), index[id(phase.swing_target)]) if phase.swing_side else None
+            for phase in plan.contact_schedule
+        ]
+        # ... and, per contact phase, the footstep each foot stands on (or is going to).
+        self._standing = []
+        for phase in plan.contact_schedule:
+            feet = plan.feet_at(phase.start_s)
+            self._standing.append({side: index.get(id(feet[side]), -1) for side in SIDES})
+        n = len(plan.footsteps)
+        self._offsets = self.DeclareVectorInputPort("footstep_offsets", 3 * max(n, 1))
         self._state_index = {}
         for name, value in self.sample(0.0).items():
             self._state_index[name] = self.DeclareDiscreteState(BasicVector(value))
             self.DeclareStateOutputPort(name, self._state_index[name])
+        # The swing foot's horizontal position, velocity, acceleration at the last update, and its
+        # target then: the swing is replanned from them whenever the target moves (see _update).
+        self._swing_xy = self.DeclareDiscreteState(np.zeros(8))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
     @property
@@ -80,22 +97,30 @@ class DcmPlanner(LeafSystem):
             "foot_refs": refs,
         }
 
-    def sample(self, time: float) -> dict:
-        """Every output at simulation ``time``, as a dict of arrays (the update's pure function)."""
+    def sample(self, time: float, offsets=None) -> dict:
+        """Every output at simulation ``time``, as a dict of arrays, with the footsteps moved by
+        ``offsets`` ((n_steps, 3), default none). Without moving footsteps this is exactly what the
+        update stores; with them, the update replans the swing foot's horizontal path smoothly."""
         t = float(time) - self._start_time_s
         trajectory = self._plan.trajectory
         vrp, dcm, dcm_dot = trajectory.evaluate(t)
         com, com_dot = trajectory.com_and_velocity(t)
         index = min(max(bisect.bisect_right(self._phase_starts, t) - 1, 0), len(self._phase_starts) - 1)
         phase, constant = self._plan.contact_schedule[index], self._phase_outputs[index]
-        foot_refs, progress = constant["foot_refs"], 0.0
+        foot_refs, foot_targets, progress = constant["foot_refs"], constant["foot_targets"], 0.0
+        if offsets is not None:  # the feet stand (or will land) where the step adjuster moved them
+            foot_refs, foot_targets = foot_refs.copy(), foot_targets.copy()
+            for i, side in enumerate(SIDES):
+                k = self._standing[index][side]
+                if k >= 0:
+                    foot_refs[10 * i : 10 * i + 3] += offsets[k]
+                    foot_targets[4 * i : 4 * i + 3] += offsets[k]
         if phase.swing_side is not None:
             elapsed = min(max(t - phase.start_s, 0.0), phase.duration_s)
             progress = elapsed / phase.duration_s
-            p, v, a, yaw = swing_reference(
-                phase.swing_start.pose, phase.swing_target.pose, phase.duration_s, elapsed, self._swing
-            )
-            foot_refs = foot_refs.copy()
+            start, target = self._moved_swing(index, offsets)
+            p, v, a, yaw = swing_reference(start, target, phase.duration_s, elapsed, self._swing)
+            foot_refs = foot_refs.copy() if offsets is None else foot_refs
             i = 10 * SIDES.index(phase.swing_side)
             foot_refs[i : i + 3], foot_refs[i + 3 : i + 6], foot_refs[i + 6 : i + 9], foot_refs[i + 9] = p, v, a, yaw
         yaw_left, yaw_right = foot_refs[9], foot_refs[19]
@@ -107,14 +132,67 @@ class DcmPlanner(LeafSystem):
             "com_ref": com,
             "com_ref_dot": com_dot,
             "contact_state": constant["contact_state"],
-            "foot_targets": constant["foot_targets"],
+            "foot_targets": foot_targets,
             "foot_refs": foot_refs,
             "torso_rpy_ref": np.array([0.0, 0.0, mean_yaw]),
             "swing_progress": np.array([progress]),
         }
 
+    def _moved_swing(self, index, offsets):
+        """Start and target poses of the swing of contact phase ``index``, moved by ``offsets``."""
+        phase = self._plan.contact_schedule[index]
+        start, target = np.array(phase.swing_start.pose), np.array(phase.swing_target.pose)
+        if offsets is not None:
+            start_k, target_k = self._swing_indices[index]
+            if start_k >= 0:
+                start[:3] += offsets[start_k]
+            target[:3] += offsets[target_k]
+        return start, target
+
     def _update(self, context, discrete_state):
         # On the tick grid, so phase switches do not depend on how the clock's rounding accumulated.
         next_tick = (round(context.get_time() / self._period) + 1) * self._period
-        for name, value in self.sample(next_tick).items():
+        offsets = None
+        if self._offsets.HasValue(context):
+            offsets = self._offsets.Eval(context).reshape(-1, 3)[: len(self._plan.footsteps)]
+        values = self.sample(next_tick, offsets)
+        swing_xy = discrete_state.get_mutable_vector(self._swing_xy)
+        if offsets is not None:
+            self._replan_swing(next_tick - self._start_time_s, offsets, values["foot_refs"], swing_xy)
+        for name, value in values.items():
             discrete_state.get_mutable_vector(self._state_index[name]).SetFromVector(value)
+
+    def _replan_swing(self, t, offsets, foot_refs, swing_xy):
+        """Moves the swing foot horizontally towards its (moving) target without a jump.
+
+        Each tick, a quintic from the position, velocity and acceleration of the last tick to the
+        current target at rest, at the end of the horizontal travel, is evaluated one tick on
+        (:func:`quintic_to_rest`). With a fixed target this reproduces the nominal smoothstep; a
+        moved target bends the path with continuous position, velocity and acceleration. In the
+        last ``2 period`` of the travel the target is held.
+        """
+        index = min(max(bisect.bisect_right(self._phase_starts, t) - 1, 0), len(self._phase_starts) - 1)
+        phase = self._plan.contact_schedule[index]
+        if phase.swing_side is None:
+            return
+        start, target = self._moved_swing(index, offsets)
+        lift, duration = self._swing.lift_s, phase.duration_s
+        travel_end = duration - lift
+        tau = t - phase.start_s  # local time of the tick computed now
+        tau_prev = tau - self._period
+        previous = swing_xy.value()
+        if tau_prev < lift:  # travel has not begun: it starts at rest on the start position
+            p0, v0, a0, tau0 = start[:2], np.zeros(2), np.zeros(2), lift
+        else:
+            p0, v0, a0, tau0 = previous[0:2], previous[2:4], previous[4:6], tau_prev
+            if travel_end - tau0 <= 2.0 * self._period:
+                target[:2] = previous[6:8]
+        if tau <= lift:
+            p, v, a = start[:2], np.zeros(2), np.zeros(2)
+        elif tau >= travel_end:
+            p, v, a = target[:2], np.zeros(2), np.zeros(2)
+        else:
+            p, v, a = evaluate_quintic(quintic_to_rest(p0, v0, a0, target[:2], travel_end - tau0), tau - tau0)
+        i = 10 * SIDES.index(phase.swing_side)
+        foot_refs[i : i + 2], foot_refs[i + 3 : i + 5], foot_refs[i + 6 : i + 8] = p, v, a
+        swing_xy.SetFromVector(np.concatenate([p, v, a, target[:2]]))

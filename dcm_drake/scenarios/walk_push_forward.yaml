@@ -1,0 +1,13 @@
+# Walking forward, pushed forward at the pelvis (30 N s: 300 N for 0.1 s) in the middle of a left single
+# support. Step adjustment on; compare with step_adjustment: false (force modulation alone).
+name: walk_push_forward
+duration_s: 11.0
+step_adjustment: true
+walking:
+  n_steps: 8
+  step_length: 0.2
+pushes:
+  - body: pelvis
+    start_s: 4.85
+    duration_s: 0.1
+    force_N: [200.0,0.0, 0.0]

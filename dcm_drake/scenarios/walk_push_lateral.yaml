@@ -1,0 +1,14 @@
+# The paper's Fig. 2 situation: walking forward, pushed sideways at the pelvis (20 N s: 200 N for
+# 0.1 s, 0.26 N s/kg) in the middle of a left single support; the left foot steps out to catch it.
+# Step adjustment on; with step_adjustment: false (force modulation alone) the robot falls.
+name: walk_push_lateral
+duration_s: 11.0
+step_adjustment: true
+walking:
+  n_steps: 8
+  step_length: 0.2
+pushes:
+  - body: pelvis
+    start_s: 4.85
+    duration_s: 0.1
+    force_N: [0.0, 200.0, 0.0]
