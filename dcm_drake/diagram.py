@@ -25,6 +25,7 @@ import numpy as np
 from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain
 
 from dcm_drake.method.preview import DcmTrajectory
 from dcm_drake.method.swing import SwingParams
@@ -45,7 +46,8 @@ from dcm_drake.robot import (
     make_plant_config,
     standing_positions,
 )
-from dcm_drake.scenarios import Scenario
+from dcm_drake.scenarios import GRAVITY, Scenario
+from dcm_drake.systems.disturbance_observer import DisturbanceObserver
 from dcm_drake.systems.centroidal import CentroidalStateEstimator
 from dcm_drake.systems.dcm_tracking import DcmTrackingController
 from dcm_drake.systems.meshcat_overlay import POINTS, MeshcatOverlay
@@ -108,6 +110,28 @@ def make_walking_plan(scenario: Scenario, feet: dict) -> WalkingPlan:
     )
 
 
+def _add_disturbance_observer(builder, scenario, estimator, tracking, controller):
+    """(42)-(49): estimate the sustained force from momentum, shift the references against it and
+    compensate it in the contact forces. Returns the estimate's output port."""
+    mass = estimator.mass
+    observer = builder.AddNamedSystem(
+        "disturbance_observer", DisturbanceObserver(mass, scenario.controller.observer_gain, CONTROL_PERIOD)
+    )
+    builder.Connect(estimator.GetOutputPort("com_velocity"), observer.GetInputPort("com_velocity"))
+    # The known force on the CoM: the commanded contact forces plus gravity.
+    known = builder.AddNamedSystem("known_force", Adder(2, 3))
+    gravity = builder.AddNamedSystem("gravity_force", ConstantVectorSource([0.0, 0.0, -GRAVITY * mass]))
+    builder.Connect(controller.GetOutputPort("contact_force_cmd"), known.get_input_port(0))
+    builder.Connect(gravity.get_output_port(), known.get_input_port(1))
+    builder.Connect(known.get_output_port(), observer.GetInputPort("known_force"))
+    estimate = observer.GetOutputPort("perturbation_force")
+    builder.Connect(estimate, tracking.GetInputPort("perturbation_force"))
+    compensation = builder.AddNamedSystem("force_compensation", Gain(-1.0, 3))  # -F_hat
+    builder.Connect(estimate, compensation.get_input_port())
+    builder.Connect(compensation.get_output_port(), controller.GetInputPort("contact_force_offset"))
+    return estimate
+
+
 def _add_meshcat(builder, scene_graph, meshcat, plan, n_pushes, exports, pushes):
     """The robot (``meshcat_visualizer``) and the overlay of footsteps, DCM, VRP, CoM, pushes."""
     visualizer = MeshcatVisualizer.AddToBuilder(
@@ -148,7 +172,9 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
         "planner", DcmPlanner(plan, swing, period=CONTROL_PERIOD, start_time_s=scenario.walking.start_s)
     )
     estimator = builder.AddNamedSystem("estimator", CentroidalStateEstimator(plant, b))
-    tracking = builder.AddNamedSystem("dcm_tracking", DcmTrackingController(b, scenario.controller.k_xi))
+    tracking = builder.AddNamedSystem(
+        "dcm_tracking", DcmTrackingController(b, scenario.controller.k_xi, mass=estimator.mass)
+    )
     params = dataclasses.replace(scenario.controller.whole_body, b=b)
     controller = builder.AddNamedSystem(
         "whole_body_controller", WholeBodyController(plant, params, period=CONTROL_PERIOD)
@@ -195,6 +221,10 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
         "push_force": pushes.GetOutputPort("total_force"),
         "contact_results": plant.get_contact_results_output_port(),
     }
+    if scenario.disturbance_observer:
+        exports["perturbation_force"] = _add_disturbance_observer(
+            builder, scenario, estimator, tracking, controller
+        )
     if adjuster is not None:
         for name in ("dv_adj", "dcm_adj", "vrp_adj", "d_phi", "footstep_offsets"):
             exports[name] = adjuster.GetOutputPort(name)

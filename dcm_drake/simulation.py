@@ -29,6 +29,8 @@ LOGGED_PORTS = (
     "qp_failures",
     "push_force",
 )
+#: Logged too when the diagram has them (step adjuster, disturbance observer).
+OPTIONAL_PORTS = ("perturbation_force", "dv_adj", "dcm_adj", "vrp_adj", "footstep_offsets")
 #: The robot has fallen when its pelvis is this low [m] (it stands at ~0.99 m) ...
 FALL_PELVIS_HEIGHT = 0.6
 #: ... or its pelvis z axis tilts this far from vertical [rad].
@@ -39,7 +41,8 @@ FALL_TILT = 1.0
 class SimulationResult:
     """What a simulation logged (at 1 kHz) and how it ended.
 
-    ``logs[name]`` is a (n_samples, size) array for each of ``LOGGED_PORTS``, sampled at ``times``.
+    ``logs[name]`` is a (n_samples, size) array for each of ``LOGGED_PORTS`` (and of the
+    ``OPTIONAL_PORTS`` the diagram has), sampled at ``times``.
     ``fell`` / ``fall_time_s`` come from the plant's own state (pelvis height and tilt).
     """
 
@@ -167,7 +170,8 @@ def simulate(
     duration = scenario.duration_s if duration_s is None else float(duration_s)
     builder = DiagramBuilder()
     walking = builder.AddNamedSystem("walking", build_walking_diagram(scenario, meshcat))
-    loggers = {name: LogVectorOutput(walking.GetOutputPort(name), builder, CONTROL_PERIOD) for name in LOGGED_PORTS}
+    names = [*LOGGED_PORTS, *(name for name in OPTIONAL_PORTS if walking.HasOutputPort(name))]
+    loggers = {name: LogVectorOutput(walking.GetOutputPort(name), builder, CONTROL_PERIOD) for name in names}
     diagram = builder.Build()
     plant = walking.GetSubsystemByName("plant")
     simulator = Simulator(diagram)

@@ -100,11 +100,14 @@ class ControllerConfig:
         k_xi: DCM error decay rate of the tracking law (24) [1/s], per axis (x, y, z).
         dz_vrp: VRP height above the soles [m] (our model's standing CoM height); b = sqrt(dz_vrp/g).
         whole_body: the QP's gains and weights (its ``b`` is overwritten to match ``dz_vrp``).
+        observer_gain: the disturbance observer's rate ``k_F`` [1/s] (44): its estimate follows a
+            constant force as ``1 - e^(-k_F t)``; higher reacts faster and passes more noise.
     """
 
     k_xi: List[float] = dataclasses.field(default_factory=lambda: [3.0, 3.0, 3.0])
     dz_vrp: float = 0.922
     whole_body: WholeBodyControllerParams = dataclasses.field(default_factory=WholeBodyControllerParams)
+    observer_gain: float = 10.0
 
     @property
     def b(self) -> float:

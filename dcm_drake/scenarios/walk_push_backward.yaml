@@ -10,4 +10,4 @@ pushes:
   - body: pelvis
     start_s: 4.85
     duration_s: 0.1
-    force_N: [-200.0,0.0, 0.0]
+    force_N: [-300.0, 0.0, 0.0]

@@ -6,6 +6,7 @@ import math
 
 from pydrake.systems.framework import LeafSystem
 
+from dcm_drake.method.observer import shift_references
 from dcm_drake.method.tracking import check_gain, dcm_tracking_law
 
 
@@ -17,18 +18,28 @@ class DcmTrackingController(LeafSystem):
     Args:
         b: DCM time constant [s].
         k_xi: DCM error decay rate [1/s], scalar or per axis.
+        mass: robot mass [kg], for the reference shift of the disturbance observer.
 
-    Input ports ``dcm_ref``, ``vrp_ref``, ``dcm`` (measured); output port ``vrp_cmd`` (3 each).
+    Input ports ``dcm_ref``, ``vrp_ref``, ``dcm`` (measured) and, optional, ``perturbation_force``
+    (the observer's estimate ``F_hat``: both references are then shifted by ``-(b^2/m) F_hat``,
+    (47)-(49), so the robot leans against the force); output port ``vrp_cmd`` (3 each).
     """
 
-    def __init__(self, b: float, k_xi):
+    def __init__(self, b: float, k_xi, mass: float | None = None):
         super().__init__()
         if not (math.isfinite(b) and b > 0.0):
             raise ValueError(f"the DCM time constant b must be finite and positive, got {b}")
-        self._b, self._k = float(b), check_gain(k_xi)
+        if mass is not None and not (math.isfinite(mass) and mass > 0.0):
+            raise ValueError(f"mass must be finite and positive, got {mass}")
+        self._b, self._k, self._mass = float(b), check_gain(k_xi), mass
         self._ports = [self.DeclareVectorInputPort(name, 3) for name in ("dcm_ref", "vrp_ref", "dcm")]
+        self._force = self.DeclareVectorInputPort("perturbation_force", 3)
         self.DeclareVectorOutputPort("vrp_cmd", 3, self._calc)
 
     def _calc(self, context, output):
         dcm_ref, vrp_ref, dcm = (port.Eval(context) for port in self._ports)
+        if self._force.HasValue(context):
+            if self._mass is None:
+                raise ValueError("perturbation_force is connected: construct with the robot's mass")
+            vrp_ref, dcm_ref = shift_references(vrp_ref, dcm_ref, self._force.Eval(context), self._mass, self._b)
         output.SetFromVector(dcm_tracking_law(vrp_ref, dcm_ref, dcm, self._k, self._b))
