@@ -1,4 +1,5 @@
-"""Shared test helpers: an RK4 integrator, independent of the closed forms under test."""
+"""Shared test helpers: an RK4 integrator (independent of the closed forms under test) and a jump
+detector for logged signals."""
 
 import numpy as np
 
@@ -19,3 +20,18 @@ def rk4(f, y0, t0, t1, steps):
         k4 = f(t + h, y + h * k3)
         ys.append(y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4))
     return times, np.array(ys)
+
+
+def per_tick_change(signal):
+    return np.linalg.norm(np.diff(signal, axis=0), axis=1)
+
+
+def worst_jump(signal, window, floor, half_width=10):
+    """Largest ratio of a per-tick change to the median change of its +-10-tick neighbourhood
+    (plus ``floor``, the size of a negligible change): ~1 for smooth motion, >> 1 at a jump."""
+    change = per_tick_change(signal)
+    ratios = []
+    for k in np.flatnonzero(window[1:]):
+        neighbourhood = np.r_[change[max(k - half_width, 0) : k], change[k + 1 : k + 1 + half_width]]
+        ratios.append(change[k] / (np.median(neighbourhood) + floor))
+    return max(ratios)

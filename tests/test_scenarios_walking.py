@@ -3,23 +3,10 @@
 import numpy as np
 import pytest
 
+from conftest import per_tick_change, worst_jump
+
 from dcm_drake.scenarios import Scenario, WalkingConfig, load_scenario
 from dcm_drake.simulation import simulate
-
-
-def per_tick_change(signal):
-    return np.linalg.norm(np.diff(signal, axis=0), axis=1)
-
-
-def worst_jump(signal, window, floor, half_width=10):
-    """Largest ratio of a per-tick change to the median change of its +-10-tick neighbourhood
-    (plus ``floor``, the size of a negligible change): ~1 for smooth motion, >> 1 at a jump."""
-    change = per_tick_change(signal)
-    ratios = []
-    for k in np.flatnonzero(window[1:]):
-        neighbourhood = np.r_[change[max(k - half_width, 0) : k], change[k + 1 : k + 1 + half_width]]
-        ratios.append(change[k] / (np.median(neighbourhood) + floor))
-    return max(ratios)
 
 
 FLOORS = {"vrp_cmd": 1e-5, "contact_force_cmd": 0.05, "joint_torques": 0.01}  # m, N, N m per tick

@@ -7,6 +7,7 @@ step_adjustment: true
 walking:
   n_steps: 8
   step_length: 0.2
+  swing_apex_m: 0.09  # a higher swing: the moved foot must not touch down early
 pushes:
   - body: pelvis
     start_s: 4.85
