@@ -16,7 +16,6 @@ import multiprocessing
 import sys
 import time
 
-import numpy as np
 
 from dcm_drake.method.walking_plan import FootstepLimits
 from dcm_drake.robot import HUMANOID

@@ -35,3 +35,18 @@ def worst_jump(signal, window, floor, half_width=10):
         neighbourhood = np.r_[change[max(k - half_width, 0) : k], change[k + 1 : k + 1 + half_width]]
         ratios.append(change[k] / (np.median(neighbourhood) + floor))
     return max(ratios)
+
+
+class ScenarioRuns:
+    """Simulates each built-in scenario once, on first use (a module-scoped fixture holds one)."""
+
+    def __init__(self):
+        self._results = {}
+
+    def __call__(self, name):
+        if name not in self._results:
+            from dcm_drake.scenarios import load_scenario
+            from dcm_drake.simulation import simulate
+
+            self._results[name] = simulate(load_scenario(name))
+        return self._results[name]

@@ -3,20 +3,14 @@
 import numpy as np
 import pytest
 
+from conftest import ScenarioRuns
+
 from dcm_drake.scenarios import Push, Scenario, builtin_scenarios, load_scenario
-from dcm_drake.simulation import simulate
 
 
 @pytest.fixture(scope="module")
 def results():
-    cache = {}
-
-    def run(name):
-        if name not in cache:
-            cache[name] = simulate(load_scenario(name))
-        return cache[name]
-
-    return run
+    return ScenarioRuns()
 
 
 def foot_travel(result, body):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import per_tick_change, worst_jump
+from conftest import ScenarioRuns, per_tick_change, worst_jump
 
 from dcm_drake.scenarios import Scenario, WalkingConfig, load_scenario
 from dcm_drake.simulation import simulate
@@ -55,14 +55,7 @@ WALKS = ("walk_forward", "walk_turn", "walk_sideways", "stairs_up")
 
 @pytest.fixture(scope="module")
 def walks():
-    cache = {}
-
-    def run(name):
-        if name not in cache:
-            cache[name] = simulate(load_scenario(name))
-        return cache[name]
-
-    return run
+    return ScenarioRuns()
 
 
 @pytest.mark.parametrize("name", WALKS)

@@ -55,11 +55,15 @@ class ModifiableFootstep:
     touchdown_s: float
 
 
-def modifiable_footsteps(plan: WalkingPlan) -> list[ModifiableFootstep]:
+def modifiable_footsteps(plan: WalkingPlan, shift_following: bool = False) -> list[ModifiableFootstep]:
     """One :class:`ModifiableFootstep` per footstep of ``plan`` (built by ``plan_from_footsteps``).
 
     Waypoints of a plan: ``[v_ini, w2, F_1, F_1', ..., F_n, F_n', v_end]``, where single support
     ``j`` (1-based, phase ``2 j``) stands on footstep ``j - 1`` (footstep 0: the initial foot).
+
+    With ``shift_following`` (beyond the paper), moving a footstep moves every later footstep with
+    it: the walk continues on a shifted path instead of returning to the planned one, so the DCM
+    need not be brought back across the feet after a large push.
     """
     trajectory, n = plan.trajectory, len(plan.footsteps)
     start_map = trajectory.boundary_maps[0]
@@ -67,20 +71,30 @@ def modifiable_footsteps(plan: WalkingPlan) -> list[ModifiableFootstep]:
     result = []
     for k, swing in enumerate(swings):
         weights = np.zeros(trajectory.n_waypoints)
-        if k <= n - 2:
-            weights[2 * k + 4 : 2 * k + 6] = 1.0  # F_k+2, F_k+2': it is the stance of single support k+2
-        if k >= n - 2:
-            weights[-1] = 0.5  # one of the two final feet: the final standing VRP is between them
+        if shift_following:
+            weights[2 * k + 4 :] = 1.0  # its own waypoints and all later ones, the final VRP included
+        else:
+            if k <= n - 2:
+                weights[2 * k + 4 : 2 * k + 6] = 1.0  # F_k+2, F_k+2': the stance of single support k+2
+            if k >= n - 2:
+                weights[-1] = 0.5  # one of the two final feet: the final standing VRP is between them
         phi_ta = 2 * k + 3  # the double support (or final transfer) its touchdown starts
         s = float(start_map[phi_ta] @ weights)
         result.append(ModifiableFootstep(k, weights, phi_ta, s, swing.start_s, swing.end_s))
     return result
 
 
-def waypoint_offsets(footsteps: list[ModifiableFootstep], footstep_offsets: np.ndarray) -> np.ndarray:
-    """(n_wp, 3) waypoint changes ``dv_wp = sum_k S_adj,k dv_k`` (29) for (n_steps, 3) footstep offsets."""
+def waypoint_offsets(footsteps: list[ModifiableFootstep], adjustments: np.ndarray) -> np.ndarray:
+    """(n_wp, 3) waypoint changes ``dv_wp = sum_k S_adj,k dv_k`` (29) for (n_steps, 3) adjustments."""
     weights = np.array([footstep.weights for footstep in footsteps])  # (n_steps, n_wp)
-    return weights.T @ np.asarray(footstep_offsets, dtype=float)
+    return weights.T @ np.asarray(adjustments, dtype=float)
+
+
+def footstep_positions_offsets(adjustments: np.ndarray, shift_following: bool) -> np.ndarray:
+    """(n_steps, 3) how far each footstep moved, for (n_steps, 3) adjustments made at each one:
+    its own, plus, with ``shift_following``, those of every earlier footstep."""
+    adjustments = np.asarray(adjustments, dtype=float)
+    return np.cumsum(adjustments, axis=0) if shift_following else adjustments
 
 
 def references(trajectory, t: float, offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -1,5 +1,5 @@
-# The paper's Fig. 2 situation: walking forward, pushed sideways at the pelvis (20 N s: 200 N for
-# 0.1 s, 0.26 N s/kg) in the middle of a left single support; the left foot steps out to catch it.
+# The paper's Fig. 2 situation: walking forward, pushed sideways at the pelvis (25 N s: 250 N for
+# 0.1 s, 0.33 N s/kg) in the middle of a left single support; the left foot steps out to catch it.
 # Step adjustment on; with step_adjustment: false (force modulation alone) the robot falls.
 name: walk_push_lateral
 duration_s: 11.0
@@ -12,4 +12,4 @@ pushes:
   - body: pelvis
     start_s: 4.85
     duration_s: 0.1
-    force_N: [0.0, 200.0, 0.0]
+    force_N: [0.0, 250.0, 0.0]

@@ -9,6 +9,7 @@ from dcm_drake.method.step_adjustment import (
     adaptation,
     adjustment,
     clamp_to_reach,
+    footstep_positions_offsets,
     modifiable_footsteps,
     references,
     waypoint_offsets,
@@ -25,11 +26,15 @@ class StepAdjuster(LeafSystem):
         period: update period [s]; start_time_s: simulation time of the plan's time 0.
         freeze_s: the adjustment is held for this long before each touchdown, so the swing foot is
             not asked to jump at the last moment.
+        shift_following: an adjusted footstep moves all later ones with it (see
+            :func:`modifiable_footsteps`).
 
     Input port ``dcm`` (3): the measured DCM.
 
     Discrete state (the context holds everything): the committed offsets of the landed footsteps,
-    the current adjustment ``dv_adj``, and the index of the footstep now modifiable. At each
+    the current adjustment ``dv_adj``, and the index of the footstep now modifiable (each
+    footstep's adjustment is its own; with ``shift_following`` a footstep has moved by its own and
+    all earlier adjustments). At each
     touchdown the current adjustment is committed: the landed footstep is frozen where it landed
     and the next one becomes modifiable; the adapted references then become the nominal ones.
 
@@ -47,6 +52,7 @@ class StepAdjuster(LeafSystem):
         period: float = 1e-3,
         start_time_s: float = 0.0,
         freeze_s: float = 0.1,
+        shift_following: bool = False,
     ):
         super().__init__()
         if not (np.isfinite(period) and period > 0.0):
@@ -55,7 +61,8 @@ class StepAdjuster(LeafSystem):
             raise ValueError(f"freeze_s must be finite and >= 0, got {freeze_s}")
         self._plan, self._limits = plan, limits or FootstepLimits()
         self._period, self._start, self._freeze = float(period), float(start_time_s), float(freeze_s)
-        self._footsteps = modifiable_footsteps(plan)
+        self._footsteps = modifiable_footsteps(plan, shift_following)
+        self._shift_following = bool(shift_following)
         n = len(self._footsteps)
         self._dcm = self.DeclareVectorInputPort("dcm", 3)
         self._committed = self.DeclareDiscreteState(np.zeros(3 * max(n, 1)))
@@ -79,13 +86,13 @@ class StepAdjuster(LeafSystem):
     def footsteps(self):
         return self._footsteps
 
-    def _stance(self, k: int, committed: np.ndarray) -> Footstep:
-        """Where the stance foot of footstep ``k``'s swing stands (with its own adjustment)."""
+    def _stance(self, k: int, moved: np.ndarray) -> Footstep:
+        """Where the stance foot of footstep ``k``'s swing stands (``moved``: footstep offsets)."""
         if k == 0:
             first = self._plan.footsteps[0]
             return self._plan.initial_feet["left" if first.side == "right" else "right"]
         stance = self._plan.footsteps[k - 1]
-        return Footstep(stance.side, stance.position + committed[k - 1], stance.yaw)
+        return Footstep(stance.side, stance.position + moved[k - 1], stance.yaw)
 
     def _update(self, context, state):
         tick = round(context.get_time() / self._period)
@@ -102,12 +109,14 @@ class StepAdjuster(LeafSystem):
             nominal = waypoint_offsets(self._footsteps, committed)
             _, xi_nominal, _ = references(self._plan.trajectory, t, nominal)
             dv = adjustment(footstep, self._dcm.Eval(context) - xi_nominal)  # (31), (32)
-            reachable = clamp_to_reach(step.position + committed[k] + dv, self._stance(k, committed), step.side, self._limits)
-            dv = reachable - step.position - committed[k]
-        offsets = committed.copy()
+            moved = footstep_positions_offsets(committed, self._shift_following)
+            reachable = clamp_to_reach(step.position + moved[k] + dv, self._stance(k, moved), step.side, self._limits)
+            dv = reachable - step.position - moved[k]
+        adjustments = committed.copy()
         if k < n:
-            offsets[k] += dv
-        vrp, dcm, dcm_dot = references(self._plan.trajectory, t_next, waypoint_offsets(self._footsteps, offsets))
+            adjustments[k] += dv
+        offsets = footstep_positions_offsets(adjustments, self._shift_following)
+        vrp, dcm, dcm_dot = references(self._plan.trajectory, t_next, waypoint_offsets(self._footsteps, adjustments))
         delta = adaptation(self._plan.trajectory, self._footsteps[k], t_next) if k < n else 0.0
         values = {
             "dcm_adj": dcm,

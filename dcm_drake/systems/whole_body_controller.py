@@ -45,14 +45,16 @@ class WholeBodyControllerParams:
     #: the DCM law's demand.
     force_sum_weight: float = 1.0
     #: Pelvis orientation PD towards ``torso_rpy_ref``: stiffness [1/s^2], damping [1/s], weight.
-    #: Stiffer = the upper body stays upright against pushes, at the cost of CoP authority.
+    #: Stiffer or heavier = the upper body stays upright against pushes, at the cost of CoP
+    #: authority: at 10 (vs the force-sum weight 1) a 25 N s lateral push in mid-step is lost
+    #: that weight 1 survives (the orientation task fights the force the DCM law asks for).
     pelvis_kp: float = 100.0
     pelvis_kd: float = 20.0
-    pelvis_weight: float = 10.0
+    pelvis_weight: float = 1.0
     #: Torso (above the torso_yaw joint) orientation PD towards ``torso_rpy_ref``.
     torso_kp: float = 100.0
     torso_kd: float = 20.0
-    torso_weight: float = 10.0
+    torso_weight: float = 1.0
     #: Swinging-foot PD + feed-forward on the sole frame: position stiffness [1/s^2] and damping
     #: [1/s], orientation (level sole, reference yaw) stiffness and damping, task weight.
     swing_kp: float = 400.0
