@@ -2,6 +2,11 @@
 detector for logged signals."""
 
 import numpy as np
+from hypothesis import settings
+
+# Property tests draw the same examples on every run (CI included): a failure is reproducible.
+settings.register_profile("deterministic", derandomize=True, database=None)
+settings.load_profile("deterministic")
 
 
 def rk4(f, y0, t0, t1, steps):

@@ -138,10 +138,13 @@ def test_random_plans_are_consistent(traj):
     for tb in traj.phase_start_times[1:-1]:
         np.testing.assert_allclose(traj.dcm(tb - 1e-10), traj.dcm(tb + 1e-10), atol=1e-6)
     ts = np.linspace(0, traj.duration, 31)
-    np.testing.assert_allclose(traj.dcm_dot(ts), (traj.dcm(ts) - traj.vrp(ts)) / traj.b, atol=1e-9)
+    # Velocities: (dcm - vrp)/b cancels O(1 m) terms over b ~ 0.3 s, and random plans (2 m waypoint
+    # jumps in 0.05 s phases) reach several m/s: compare relative to the largest velocity, to 1e-8.
+    dcm_dot = traj.dcm_dot(ts)
+    np.testing.assert_allclose(dcm_dot, (traj.dcm(ts) - traj.vrp(ts)) / traj.b, atol=1e-8 * max(1.0, np.abs(dcm_dot).max()))
     np.testing.assert_allclose(traj.dcm(traj.duration), traj.vrp_waypoints[-1], atol=1e-9)
-    # (velocities: rounding of O(1 m) terms divided by b ~ 0.3 s, hence 1e-8)
-    np.testing.assert_allclose(traj.com_dot(ts), (traj.dcm(ts) - traj.com(ts)) / traj.b, atol=1e-8)
+    com_dot = traj.com_dot(ts)
+    np.testing.assert_allclose(com_dot, (traj.dcm(ts) - traj.com(ts)) / traj.b, atol=1e-8 * max(1.0, np.abs(com_dot).max()))
 
 
 @pytest.mark.parametrize("order", SUPPORTED_ORDERS)
