@@ -42,6 +42,8 @@ def plot_result(result, path) -> None:
         ax.plot(t, logs["vrp_ref"][:, k], color="tab:green", ls="--", lw=1.0, label="VRP reference")
         ax.plot(t, logs["dcm"][:, k], color="tab:red", lw=1.2, label="DCM measured")
         ax.plot(t, logs["dcm_ref"][:, k], color="k", ls="--", lw=1.0, label="DCM reference")
+        if "dcm_adj" in logs:  # step adjustment: the adapted reference (33) the law tracks
+            ax.plot(t, logs["dcm_adj"][:, k], color="tab:purple", ls=":", lw=1.2, label="DCM adapted")
         ax.plot(t, logs["com"][:, k], color="tab:blue", lw=0.8, label="CoM")
         for phase in result.plan.contact_schedule:
             if phase.swing_target is not None:

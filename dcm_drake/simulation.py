@@ -82,9 +82,12 @@ class SimulationResult:
         return float(np.sqrt(np.mean(error**2))), float(error.max())
 
     def landing_errors(self, settle_s: float = 0.05) -> np.ndarray:
-        """Horizontal distance [m] of each landed sole from its planned footstep, ``settle_s`` after
-        touchdown (only footsteps whose touchdown the run reached)."""
+        """Horizontal distance [m] of each landed sole from its footstep, ``settle_s`` after
+        touchdown (only footsteps whose touchdown the run reached). The footstep is the planned one,
+        moved by the step adjuster's offset if it adjusted it."""
         start = self.scenario.walking.start_s
+        index = {id(step): k for k, step in enumerate(self.plan.footsteps)}
+        offsets = self.logs.get("footstep_offsets")
         errors = []
         for phase in self.plan.contact_schedule:
             if phase.swing_target is None:
@@ -95,7 +98,11 @@ class SimulationResult:
             sample = int(np.searchsorted(self.times, t))
             frame = self.plant.GetFrameByName(f"{phase.swing_side[0]}_sole")
             landed = self.frame_positions(frame, slice(sample, sample + 1))[0]
-            errors.append(np.linalg.norm(landed[:2] - phase.swing_target.position[:2]))
+            target = phase.swing_target.position.copy()
+            if offsets is not None:
+                k = index[id(phase.swing_target)]
+                target += offsets[sample, 3 * k : 3 * k + 3]
+            errors.append(np.linalg.norm(landed[:2] - target[:2]))
         return np.array(errors)
 
     def stance_slip(self, settle_s: float = 0.05) -> float:
