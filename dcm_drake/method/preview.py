@@ -274,8 +274,18 @@ class DcmTrajectory:
         return polyval(self._sigma_dot[self._kind[phi]], tl) * self._dv[phi] + (gamma / self.b) * self._c[phi]
 
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(vrp, dcm, dcm_dot)`` at one time: the three calls a 1 kHz control loop makes."""
-        return self.vrp(t), self.dcm(t), self.dcm_dot(t)
+        """``(vrp, dcm, dcm_dot)`` at one time: the three calls a 1 kHz control loop makes, sharing
+        one phase lookup (the same values as :meth:`vrp`, :meth:`dcm`, :meth:`dcm_dot`)."""
+        phi, tl, held = self.locate(t)
+        if held:
+            return self.vrp(t), self.dcm(t), self.dcm_dot(t)
+        kind, v0, dv, c = self._kind[phi], self._v0[phi], self._dv[phi], self._c[phi]
+        gamma = math.exp((tl - self._duration_list[phi]) / self.b)
+        return (
+            v0 + polyval(self._f[kind], tl) * dv,
+            v0 + polyval(self._sigma[kind], tl) * dv + gamma * c,
+            polyval(self._sigma_dot[kind], tl) * dv + (gamma / self.b) * c,
+        )
 
     # ----------------------------------------------------------------------------- CoM (closed form)
     def _com_phase_constants(self, com0) -> np.ndarray:
