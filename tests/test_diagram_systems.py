@@ -84,3 +84,13 @@ def test_default_vrp_height_is_the_models_standing_com_height(plant_and_q0):
     plant.SetPositions(context, q0)
     com_height = plant.CalcCenterOfMassPositionInWorld(context)[2]
     assert Scenario().controller.dz_vrp == pytest.approx(com_height, abs=1e-3)
+
+
+def test_simulations_are_deterministic():
+    """The same scenario twice (fresh diagrams, same process) gives bit-identical plant states."""
+    from dcm_drake.simulation import simulate
+
+    scenario = dcm_drake.load_scenario("walk_push_lateral")
+    # through a step, the push and the step adjustment
+    runs = [simulate(scenario, duration_s=5.2).logs["plant_state"] for _ in range(2)]
+    np.testing.assert_array_equal(runs[0], runs[1])
