@@ -74,7 +74,7 @@ def initial_feet(plant, q0) -> dict:
 def standing_plan(feet: dict, dz_vrp: float, duration_s: float = 1.0) -> WalkingPlan:
     """A plan that stands still: VRP and DCM at rest ``dz_vrp`` above the middle of the feet."""
     vrp = 0.5 * (feet["left"].position + feet["right"].position) + [0.0, 0.0, dz_vrp]
-    trajectory = DcmTrajectory([vrp, vrp], [duration_s], np.sqrt(dz_vrp / 9.81), order=5)
+    trajectory = DcmTrajectory([vrp, vrp], [duration_s], np.sqrt(dz_vrp / GRAVITY), order=5)
     schedule = (ContactPhase(0.0, duration_s, "double"),)
     return WalkingPlan(trajectory, (), dict(feet), dict(feet), schedule, GaitTiming(), dz_vrp)
 

@@ -105,7 +105,7 @@ def dcm_start_rows(poly, phase_starts, b, n_rows) -> np.ndarray:
 
     Unrolling the backward iteration (15), (17), (18), the products of ``gamma0 = e^(-T/b)``
     telescope: ``xi_0,phi = sum_(k >= phi) e^(-(t_k - t_phi)/b) (alpha0_k v_k + beta0_k v_k+1)
-    + e^(-(t_end - t_phi)/b) v_n_wp``. One row costs O(n_phi); design choice D2 needs only the first.
+    + e^(-(t_end - t_phi)/b) v_n_wp``. One row costs O(n_phi).
     """
     n_phi = phase_starts.size - 1
     lag = phase_starts[None, :] - phase_starts[:n_rows, None]  # t_k - t_phi, (n_rows, n_phi + 1)
@@ -323,18 +323,15 @@ class DcmTrajectory:
     @_elementwise
     def com(self, t, com0=None) -> np.ndarray:
         """CoM reference [m], the exact solution of (2) from ``com0`` (default: the DCM start, at rest)."""
-        return self._com_and_velocity(t, com0)[0]
+        return self.com_and_velocity(t, com0)[0]
 
     @_elementwise
     def com_dot(self, t, com0=None) -> np.ndarray:
         """CoM reference velocity [m/s]."""
-        return self._com_and_velocity(t, com0)[1]
+        return self.com_and_velocity(t, com0)[1]
 
     def com_and_velocity(self, t: float, com0=None) -> tuple[np.ndarray, np.ndarray]:
         """``(com(t), com_dot(t))`` at one time, computed together."""
-        return self._com_and_velocity(t, com0)
-
-    def _com_and_velocity(self, t, com0):
         K = self._com_phase_constants(com0)
         phi, tl, held = self.locate(t)
         kind = self._kind[phi]

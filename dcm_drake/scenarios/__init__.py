@@ -13,10 +13,10 @@ from typing import List
 
 from pydrake.common.yaml import yaml_load_typed
 
+from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.systems.whole_body_controller import WholeBodyControllerParams
 
 SCENARIO_DIR = Path(__file__).resolve().parent
-GRAVITY = 9.81
 
 
 @dataclasses.dataclass

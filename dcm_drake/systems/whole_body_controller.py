@@ -19,9 +19,9 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from dcm_drake.control.qp import WholeBodyQp, orientation_pd, rpy_to_rotation
+from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.robot import HUMANOID, SIDES, HumanoidInfo
 
-_G = 9.81
 
 
 @dataclass
@@ -34,7 +34,7 @@ class WholeBodyControllerParams:
 
     #: DCM time constant b = sqrt(z_com / g) [s]. MUST equal the b of the DCM law feeding
     #: ``vrp_cmd``: the desired CoM force is (m / b^2)(x - vrp_cmd).
-    b: float = math.sqrt(0.94 / _G)
+    b: float = math.sqrt(0.94 / GRAVITY)
     #: Friction coefficient of the QP's linearised pyramid [-]. Below the simulated 1.0 so the
     #: commanded forces keep a margin against slipping; smaller = less tangential force allowed.
     friction_coefficient: float = 0.7
