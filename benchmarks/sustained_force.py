@@ -2,7 +2,8 @@
 
 Standing: a force at the pelvis ramped from zero over 6 s and held 4 s, in 4 horizontal
 directions. Walking: the lateral force of ``walk_sustained_lateral``. Prints the survived force as a
-fraction of the body weight, side by side.
+fraction of the body weight, side by side, and the observer's estimate error (largest
+``|F_hat - F| / |F|`` over the last 3 s) at 15 % of the weight.
 
     python benchmarks/sustained_force.py [--iterations 5] [--jobs 2]
 """
@@ -13,6 +14,8 @@ import multiprocessing
 import sys
 import time
 
+import numpy as np
+
 from dcm_drake.scenarios import Push, load_scenario
 from dcm_drake.simulation import simulate
 
@@ -20,8 +23,9 @@ WEIGHT = 75.6 * 9.81  # N
 MAX_FRACTION = 0.6
 
 
-def survives(args) -> bool:
-    case, fraction, observer = args
+def scenario_for(case, fraction):
+    """The scenario of ``case`` (a standing push direction in deg, or walk_lateral) at ``fraction``
+    of the body weight, and how long to simulate it."""
     if case == "walk_lateral":
         scenario = load_scenario("walk_sustained_lateral")
         scenario.pushes[0].force_N = [0.0, fraction * WEIGHT, 0.0]
@@ -32,8 +36,27 @@ def survives(args) -> bool:
         force = fraction * WEIGHT
         scenario.pushes = [Push("pelvis", 1.0, 16.0, [force * math.cos(angle), force * math.sin(angle), 0.0], 6.0)]
         duration = 11.0  # to the end of the 4 s hold
+    return scenario, duration
+
+
+def survives(args) -> bool:
+    case, fraction, observer = args
+    scenario, duration = scenario_for(case, fraction)
     scenario.disturbance_observer = observer
     return not simulate(scenario, duration_s=duration).fell
+
+
+def estimate_error(args) -> float:
+    """Largest ``|F_hat - F| / |F|`` over the last 3 s of the hold (NaN if the robot fell)."""
+    case, fraction = args
+    scenario, duration = scenario_for(case, fraction)
+    scenario.disturbance_observer = True
+    result = simulate(scenario, duration_s=duration)
+    if result.fell:
+        return float("nan")
+    settled = result.times > duration - 3.0
+    applied, estimate = result.logs["push_force"][settled], result.logs["perturbation_force"][settled]
+    return float((np.linalg.norm(estimate - applied, axis=1) / np.linalg.norm(applied, axis=1)).max())
 
 
 def main():
@@ -42,6 +65,8 @@ def main():
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--cases", nargs="+", default=["0", "90", "180", "270", "walk_lateral"],
                         help="standing push directions [deg] and/or walk_lateral")
+    parser.add_argument("--error-fraction", type=float, default=0.15,
+                        help="force (fraction of the weight) at which the settled estimate error is printed")
     args = parser.parse_args()
     cases = [(c, obs) for c in args.cases for obs in (True, False)]
     lo, hi = {c: 0.0 for c in cases}, {c: MAX_FRACTION for c in cases}
@@ -53,10 +78,12 @@ def main():
                 (lo if ok else hi)[(c, o)] = fraction
             print(f"  bisection {it + 1}/{args.iterations} done ({time.perf_counter() - start:.0f} s)", file=sys.stderr)
     print(f"largest sustained force survived, fraction of body weight (resolution {MAX_FRACTION / 2**args.iterations:.3f})")
-    print(f"{'case':>14} {'with observer':>14} {'without':>8}")
-    for c in args.cases:
+    with multiprocessing.Pool(args.jobs) as pool:
+        errors = pool.map(estimate_error, [(c, args.error_fraction) for c in args.cases])
+    print(f"{'case':>14} {'with observer':>14} {'without':>8} {'estimate error at ' + str(args.error_fraction):>24}")
+    for c, error in zip(args.cases, errors):
         label = f"stand {c} deg" if c != "walk_lateral" else c
-        print(f"{label:>14} {lo[(c, True)]:14.3f} {lo[(c, False)]:8.3f}")
+        print(f"{label:>14} {lo[(c, True)]:14.3f} {lo[(c, False)]:8.3f} {100 * error:23.2f}%")
 
 
 if __name__ == "__main__":

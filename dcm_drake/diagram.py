@@ -25,7 +25,7 @@ import numpy as np
 from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain
+from pydrake.systems.primitives import Adder, ConstantVectorSource
 
 from dcm_drake.method.preview import DcmTrajectory
 from dcm_drake.method.swing import SwingParams
@@ -125,10 +125,8 @@ def _add_disturbance_observer(builder, scenario, estimator, tracking, controller
     builder.Connect(gravity.get_output_port(), known.get_input_port(1))
     builder.Connect(known.get_output_port(), observer.GetInputPort("known_force"))
     estimate = observer.GetOutputPort("perturbation_force")
-    builder.Connect(estimate, tracking.GetInputPort("perturbation_force"))
-    compensation = builder.AddNamedSystem("force_compensation", Gain(-1.0, 3))  # -F_hat
-    builder.Connect(estimate, compensation.get_input_port())
-    builder.Connect(compensation.get_output_port(), controller.GetInputPort("contact_force_offset"))
+    builder.Connect(estimate, tracking.GetInputPort("perturbation_force"))  # shift (47)-(49)
+    builder.Connect(estimate, controller.GetInputPort("perturbation_force"))  # compensation
     return estimate
 
 

@@ -18,9 +18,9 @@ def test_stand_tug_leans_back_and_estimates_the_pull():
     hold = settled(result, push.start_s + push.ramp_s + 2.0, push.start_s + push.duration_s - push.ramp_s)
     applied = result.logs["push_force"][hold]
     estimate = result.logs["perturbation_force"][hold]
-    # the estimate's horizontal part is within 10 % of the applied force once settled; the vertical
-    # channel carries a bias of its own (see the next test)
-    error = np.linalg.norm(estimate[:, :2] - applied[:, :2], axis=1) / np.linalg.norm(applied, axis=1)
+    # the estimate (all three components: no one pushes vertically) is within 10 % of the applied
+    # force once settled
+    error = np.linalg.norm(estimate - applied, axis=1) / np.linalg.norm(applied, axis=1)
     assert error.max() < 0.10, error.max()
     # pulled forward (+x), the robot leans back: its CoM goes behind its feet by ~(b^2/m) F ...
     b2_over_m = result.scenario.controller.b ** 2 / 75.6
@@ -31,15 +31,18 @@ def test_stand_tug_leans_back_and_estimates_the_pull():
     assert result.stance_slip() < 2e-3
 
 
-@pytest.mark.xfail(strict=True, reason="known: the observer also estimates ~18 N of vertical force "
-                   "(12 % of the pull) that no one applies: the whole-body QP's commanded contact force "
-                   "is not what the plant realises (its task accelerations are not realised)")
-def test_stand_tug_estimate_has_no_vertical_bias():
+def test_a_pull_at_the_torso_is_estimated_too():
+    """The whole-body QP models the estimate as acting on the pelvis; a pull 0.2 m higher, at the
+    torso, is still estimated within 10 % (and leaned against without a fall)."""
     scenario = load_scenario("stand_tug")
     scenario.duration_s = 8.0
+    scenario.pushes[0].body = "torso"
     result = simulate(scenario)
+    assert not result.fell
     hold = settled(result, 5.0, 8.0)
-    assert np.abs(result.logs["perturbation_force"][hold, 2]).max() < 0.10 * 148.3
+    applied, estimate = result.logs["push_force"][hold], result.logs["perturbation_force"][hold]
+    error = np.linalg.norm(estimate - applied, axis=1) / np.linalg.norm(applied, axis=1)
+    assert error.max() < 0.10, error.max()
 
 
 def test_without_the_observer_the_same_pull_topples_the_robot():

@@ -233,7 +233,7 @@ def test_ports_and_sizes():
     sizes = {c.get_input_port(i).get_name(): c.get_input_port(i).size()
              for i in range(c.num_input_ports())}
     assert sizes == {"plant_state": plant.num_multibody_states(), "vrp_cmd": 3,
-                     "contact_force_offset": 3, "contact_state": 2, "foot_refs": 20,
+                     "perturbation_force": 3, "contact_state": 2, "foot_refs": 20,
                      "torso_rpy_ref": 3}
     outputs = {c.get_output_port(i).get_name(): c.get_output_port(i).size()
                for i in range(c.num_output_ports())}
@@ -519,13 +519,18 @@ def test_survives_push(force):
     assert samples[-1]["failures"] == 0
 
 
-def test_contact_force_offset_and_vrp_shift_the_force_sum():
+def test_perturbation_force_and_vrp_shift_the_force_sum():
     plant, instance, q0, com, soles = standing_reference()
     c = WholeBodyController(plant)
     x = np.r_[q0, np.zeros(plant.num_velocities())]
     refs = standing_inputs(com, soles)
-    r = c.solve_qp(x, com, np.array([10.0, -5.0, 20.0]), [True, True], refs, np.zeros(3))
+    F_hat = np.array([-10.0, 5.0, -20.0])
+    r = c.solve_qp(x, com, F_hat, [True, True], refs, np.zeros(3))
     np.testing.assert_allclose(r.force_sum, [10.0, -5.0, c.mass * 9.81 + 20.0], atol=0.05)
+    # ... and the QP knows F_hat acts on the robot: it plans (almost) no acceleration for it (a QP
+    # that left it out of its dynamics would plan the CoM accelerating at -F_hat / m, 0.3 m/s^2)
+    assert np.abs(r.vdot[3:6]).max() < 0.01, r.vdot[3:6]
+    assert np.abs(r.vdot).max() < 0.01, np.abs(r.vdot).max()
     # VRP 1 cm behind the CoM: F = (m / b^2) * 0.01 m forward.
     r = c.solve_qp(x, com - [0.01, 0.0, 0.0], np.zeros(3), [True, True], refs, np.zeros(3))
     np.testing.assert_allclose(r.force_sum[0], c.mass / PARAMS.b**2 * 0.01, rtol=1e-3)

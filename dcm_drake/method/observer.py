@@ -170,7 +170,8 @@ def compensated_contact_force(com, vrp_cmd, f_hat, mass: float, b: float,
                               gravity: float = GRAVITY) -> np.ndarray:
     """Commanded contact-force sum ``(m/b^2)(x - v) - m g_vec - F_hat`` [N], ``g_vec = (0, 0, -g)``.
 
-    ``-F_hat`` is what the whole-body controller's ``contact_force_offset`` input adds.
+    The whole-body controller asks its QP for this sum, given ``F_hat`` on its ``perturbation_force``
+    input (which its dynamics model also takes, as a force on the pelvis).
     """
     mass, b = _positive("mass", mass), _positive("b", b)
     g_vec = np.array([0.0, 0.0, -_positive("gravity", gravity)])

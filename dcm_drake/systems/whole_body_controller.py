@@ -19,6 +19,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from dcm_drake.control.qp import WholeBodyQp, orientation_pd, rpy_to_rotation
+from dcm_drake.method.observer import compensated_contact_force
 from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.robot import HUMANOID, SIDES, HumanoidInfo
 
@@ -121,7 +122,8 @@ class WholeBodyController(LeafSystem):
 
     Input ports:
         ``plant_state`` (nq + nv), ``vrp_cmd`` (3, world, [m]),
-        ``contact_force_offset`` (3, [N], optional: added to the desired contact-force sum),
+        ``perturbation_force`` (3, world, [N], optional, default 0: an estimated external force on
+        the robot, e.g. the disturbance observer's ``F_hat`` (47)-(49); see below),
         ``contact_state`` (2: [left, right], 1 = in contact, 0 = swinging; > 0.5 counts as contact),
         ``foot_refs`` (20: per foot, left then right, sole origin [p(3), v(3), a(3), yaw(1)]),
         ``torso_rpy_ref`` (3, optional, default 0: pelvis and torso roll/pitch/yaw [rad]).
@@ -135,6 +137,16 @@ class WholeBodyController(LeafSystem):
     torques are multiplied by ``params.fallback_decay`` (non-finite ones replaced by 0),
     ``contact_force_cmd`` keeps its value and ``qp_failures`` is incremented. The next tick
     solves from scratch. Torques are always finite and within the actuators' effort limits.
+
+    A ``perturbation_force`` ``F_hat`` is taken out of the desired contact-force sum,
+    ``F_contact = (m/b^2)(x - vrp_cmd) - m g_vec - F_hat``, and put into the QP's dynamics as a
+    force on the floating base (at the pelvis origin, near the CoM). Both matter: with the feet on
+    the ground the CoM of a torque-controlled robot does not answer a net force like a free point
+    mass, so a QP that leaves ``F_hat`` out plans accelerations (the CoM accelerating at
+    ``-F_hat/m``) that the plant does not realise, and its contact forces are then not the ones the
+    plant produces (standing pulled at the pelvis by 148 N, the observer's estimate was then 12 %
+    off, 18 N of it vertical; with the force in the model it is exact, and for a pull at the
+    torso, 0.2 m higher, within 5 %).
 
     The initial torques are computed by an initialisation event from the initial inputs, so the
     first simulated step is already balanced.
@@ -263,7 +275,7 @@ class WholeBodyController(LeafSystem):
 
         self._state_port = self.DeclareVectorInputPort("plant_state", nq + nv)
         self._vrp_port = self.DeclareVectorInputPort("vrp_cmd", 3)
-        self._offset_port = self.DeclareVectorInputPort("contact_force_offset", 3)
+        self._perturbation_port = self.DeclareVectorInputPort("perturbation_force", 3)
         self._contact_port = self.DeclareVectorInputPort("contact_state", 2)
         self._foot_refs_port = self.DeclareVectorInputPort("foot_refs", 20)
         self._rpy_port = self.DeclareVectorInputPort("torso_rpy_ref", 3)
@@ -292,25 +304,25 @@ class WholeBodyController(LeafSystem):
         """URDF effort limits per actuator [N m] (the QP uses ``torque_limit_fraction`` of them)."""
         return self._tau_limits.copy()
 
-    def desired_contact_force(self, com, vrp_cmd, offset=None) -> np.ndarray:
-        """F_contact = (m / b^2)(x - vrp_cmd) - m g_vec + offset [N]."""
-        F = self._mass / self._params.b ** 2 * (np.asarray(com) - vrp_cmd) - self._mass * self._g_vec
-        return F if offset is None else F + offset
+    def desired_contact_force(self, com, vrp_cmd, perturbation=None) -> np.ndarray:
+        """F_contact = (m / b^2)(x - vrp_cmd) - m g_vec - F_hat [N] (F_hat: ``perturbation``)."""
+        return compensated_contact_force(com, vrp_cmd, self._zero3 if perturbation is None else perturbation,
+                                         self._mass, self._params.b, -self._g_vec[2])
 
     def _update(self, context, discrete_state):
         x = self._state_port.Eval(context)
         vrp = self._vrp_port.Eval(context)
-        offset = (self._offset_port.Eval(context) if self._offset_port.HasValue(context)
-                  else self._zero3)
+        perturbation = (self._perturbation_port.Eval(context) if self._perturbation_port.HasValue(context)
+                        else self._zero3)
         contact_state = self._contact_port.Eval(context)
         foot_refs = self._foot_refs_port.Eval(context)
         rpy = self._rpy_port.Eval(context) if self._rpy_port.HasValue(context) else self._zero3
 
         result = None
         # One sum per input: NaN/inf anywhere makes it non-finite.
-        if math.isfinite(x.sum() + vrp.sum() + offset.sum() + foot_refs.sum() + rpy.sum()
+        if math.isfinite(x.sum() + vrp.sum() + perturbation.sum() + foot_refs.sum() + rpy.sum()
                          + contact_state.sum()):
-            result = self.solve_qp(x, vrp, offset, contact_state > 0.5, foot_refs, rpy)
+            result = self.solve_qp(x, vrp, perturbation, contact_state > 0.5, foot_refs, rpy)
         self.last_result = result
         if result is not None and result.success and math.isfinite(result.tau.sum()):
             # Safety only: the QP already keeps |tau| <= torque_limit_fraction * limit.
@@ -343,7 +355,7 @@ class WholeBodyController(LeafSystem):
         plant.SetDefaultContext(ctx)
         return ok
 
-    def solve_qp(self, x, vrp_cmd, offset, contact, foot_refs, rpy_ref):
+    def solve_qp(self, x, vrp_cmd, perturbation, contact, foot_refs, rpy_ref):
         """Runs the plant queries and one QP solve (what an update does); returns a QpResult.
 
         ``contact`` is a bool sequence [left, right]; the other arguments are the input ports'
@@ -361,6 +373,10 @@ class WholeBodyController(LeafSystem):
         h = plant.CalcBiasTerm(ctx)
         h -= plant.CalcGravityGeneralizedForces(ctx)
         h += self._damping * v
+        if perturbation.any():  # F_hat on the floating base, at the pelvis origin (class docs)
+            J_pelvis = plant.CalcJacobianTranslationalVelocity(
+                ctx, kV, self._pelvis.body_frame(), zero3, W, W)
+            h -= J_pelvis.T @ perturbation
         com = plant.CalcCenterOfMassPositionInWorld(ctx)
 
         task_J, task_rhs, task_w = self._task_J, self._task_rhs, self._task_w
@@ -427,7 +443,7 @@ class WholeBodyController(LeafSystem):
 
         posture_rhs = p.posture_kp * (self._q_nominal - x[self._q_index]) \
             - p.posture_kd * v[self.qp.joints]
-        F_des = self.desired_contact_force(com, vrp_cmd, offset)
+        F_des = self.desired_contact_force(com, vrp_cmd, perturbation)
         t1 = time.perf_counter()
         result = self.qp.solve(M, h, Jc, contact, foot_J, foot_rhs,
                                task_J, task_rhs, task_w, posture_rhs, F_des)
