@@ -40,11 +40,14 @@ def survives(args) -> bool:
 
 
 def lip_bound(mass, b, step_time, limits: FootstepLimits, angle):
-    """``J_max = m d_1 / b``, ``d_1 = r_max + l_max e^(-step_time / b)`` along ``angle``."""
+    """``J_max = m d_1 / b``, ``d_1 = r_max + l_max e^(-step_time / b)`` along ``angle``, for a left
+    swing (stance right): towards -y the left foot cannot step (no crossing: it lands at least
+    ``min_width_m`` to the left of the stance foot), so there ``l_max = 0``."""
     c, s = abs(math.cos(angle)), abs(math.sin(angle))
     r_max = min(HUMANOID.sole_half_length / max(c, 1e-9), HUMANOID.sole_half_width / max(s, 1e-9))
+    lateral_reach = limits.max_width_m if math.sin(angle) >= -1e-9 else 0.0
     l_max = min((limits.max_forward_m if math.cos(angle) >= 0 else limits.max_backward_m) / max(c, 1e-9),
-                limits.max_width_m / max(s, 1e-9))
+                lateral_reach / max(s, 1e-9))
     return mass * (r_max + l_max * math.exp(-step_time / b)) / b
 
 

@@ -165,7 +165,7 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
 
     b = scenario.controller.b
     plan = make_walking_plan(scenario, initial_feet(plant, q0))
-    swing = SwingParams(scenario.walking.swing_apex_m, scenario.walking.swing_lift_s)
+    swing = SwingParams(scenario.walking.swing_apex_m, scenario.walking.swing_lift_s, scenario.walking.swing_land_s)
     planner = builder.AddNamedSystem(
         "planner", DcmPlanner(plan, swing, period=CONTROL_PERIOD, start_time_s=scenario.walking.start_s)
     )
@@ -189,7 +189,8 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
         # (41): track the references adapted to the footstep adjustments, which move the swing foot.
         adjuster = builder.AddNamedSystem(
             "step_adjuster",
-            StepAdjuster(plan, FootstepLimits(), period=CONTROL_PERIOD, start_time_s=scenario.walking.start_s),
+            StepAdjuster(plan, FootstepLimits(), period=CONTROL_PERIOD, start_time_s=scenario.walking.start_s,
+                         freeze_s=max(0.1, scenario.walking.swing_land_s)),  # the foot cannot follow later
         )
         builder.Connect(estimator.GetOutputPort("dcm"), adjuster.GetInputPort("dcm"))
         builder.Connect(adjuster.GetOutputPort("footstep_offsets"), planner.GetInputPort("footstep_offsets"))

@@ -31,6 +31,26 @@ def test_stand_tug_leans_back_and_estimates_the_pull():
     assert result.stance_slip() < 2e-3
 
 
+@pytest.mark.parametrize("direction_deg", [0, 90, 180, 270])
+def test_sustained_push_in_four_directions(direction_deg):
+    """The paper's test, 15 % of the weight ramped over 6 s, in each horizontal direction: survived,
+    the settled estimate within 10 % of the applied force, the CoM leaning against it, feet still."""
+    scenario = load_scenario("stand_sustained_push")
+    scenario.duration_s = 11.0  # to the end of the 4 s hold
+    angle = np.radians(direction_deg)
+    force = 0.15 * 75.6 * 9.81
+    scenario.pushes[0].force_N = [force * np.cos(angle), force * np.sin(angle), 0.0]
+    result = simulate(scenario)
+    assert not result.fell
+    hold = settled(result, 8.0, 11.0)
+    applied, estimate = result.logs["push_force"][hold], result.logs["perturbation_force"][hold]
+    error = np.linalg.norm(estimate - applied, axis=1) / np.linalg.norm(applied, axis=1)
+    assert error.max() < 0.10, error.max()
+    lean = result.logs["com"][hold, :2] @ [np.cos(angle), np.sin(angle)]  # along the force
+    assert lean.max() < -0.1, lean.max()  # ~(b^2/m) F = 0.14 m against it
+    assert result.stance_slip() < 2e-3
+
+
 def test_a_pull_at_the_torso_is_estimated_too():
     """The whole-body QP models the estimate as acting on the pelvis; a pull 0.2 m higher, at the
     torso, is still estimated within 10 % (and leaned against without a fall)."""

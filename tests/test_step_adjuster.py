@@ -84,9 +84,12 @@ def test_the_adapted_references_stay_continuous_through_the_adjustment(lateral_p
         assert worst_jump(result.logs[name], window, 1e-5) < 4.0, name
 
 
-@pytest.mark.xfail(strict=True, reason="known: touchdown impacts step the measured DCM (the CoM "
-                   "velocity jumps), and the commanded VRP by ~(1 + k_xi b) times that")
+@pytest.mark.xfail(strict=True, reason="known: the moved foot still touches down ~25 ms early and "
+                   "the touchdown steps the measured DCM, so the commanded VRP (which feeds it back "
+                   "by 1 + k_xi b) has per-tick changes 11x its neighbourhood's (3 in unpushed walking)")
 def test_the_commanded_vrp_stays_continuous_through_the_adjustment(lateral_push):
+    """The commanded VRP, through the adjustment and its touchdown, is as smooth as in unpushed
+    walking: no per-tick change stands out of its neighbourhood by more than 4x."""
     result = lateral_push[True]
-    change = np.linalg.norm(np.diff(result.logs["vrp_cmd"], axis=0), axis=1)
-    assert change[after_the_push(result)].max() < 2e-3
+    window = np.r_[False, after_the_push(result)]
+    assert worst_jump(result.logs["vrp_cmd"], window, 1e-4) < 4.0

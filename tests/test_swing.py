@@ -8,7 +8,7 @@ from dcm_drake.method.swing import SwingParams, evaluate_quintic, quintic_to_res
 START, TARGET = (0.0, -0.1, 0.0, 0.0), (0.5, -0.12, 0.1, 0.3)
 
 
-@pytest.mark.parametrize("params", [SwingParams(0.06, 0.0), SwingParams(0.05, 0.4)])
+@pytest.mark.parametrize("params", [SwingParams(0.06, 0.0), SwingParams(0.05, 0.4), SwingParams(0.06, 0.0, 0.1)])
 def test_ends_at_rest_and_derivatives_match_finite_differences(params):
     T = 1.2
     p0, v0, a0, yaw0 = swing_reference(START, TARGET, T, 0.0, params)
@@ -41,6 +41,17 @@ def test_apex_and_plateau():
     np.testing.assert_allclose(heights, 0.05, atol=1e-12)
 
 
+def test_land_s_ends_the_horizontal_travel_before_touchdown():
+    params, T = SwingParams(apex_height_m=0.06, land_s=0.1), 0.8
+    for t in np.linspace(T - 0.1, T, 6):
+        p, v, _, _ = swing_reference(START, TARGET, T, t, params)
+        np.testing.assert_allclose(p[:2], TARGET[:2], atol=1e-12)  # over the target, at rest ...
+        np.testing.assert_allclose(v[:2], 0.0, atol=1e-12)
+    p, v, _, _ = swing_reference(START, TARGET, T, T - 0.05, params)
+    assert p[2] > TARGET[2] and v[2] < 0.0  # ... while it is still coming down
+    assert swing_reference(START, TARGET, T, T - 0.15, params)[1][0] > 0.0  # moving before
+
+
 def test_bad_arguments():
     with pytest.raises(ValueError, match="apex_height_m"):
         SwingParams(apex_height_m=-0.1)
@@ -48,6 +59,10 @@ def test_bad_arguments():
         swing_reference(START, TARGET, 0.0, 0.0, SwingParams())
     with pytest.raises(ValueError, match="lift_s"):
         swing_reference(START, TARGET, 1.0, 0.0, SwingParams(lift_s=0.6))
+    with pytest.raises(ValueError, match="land_s"):
+        swing_reference(START, TARGET, 1.0, 0.0, SwingParams(lift_s=0.3, land_s=0.4))
+    with pytest.raises(ValueError, match="land_s"):
+        SwingParams(land_s=float("nan"))
 
 
 def test_retarget_mid_swing_is_continuous_to_the_second_derivative():

@@ -9,6 +9,10 @@ by ``apex_height`` above the straight line between the two heights:
 - ``lift_s > 0``: lift vertically for ``lift_s`` to ``apex_height`` above the higher of the two
   soles, travel horizontally there, lower for ``lift_s``: clears stair edges (the toe must be above
   the next tread before it moves over it) and holds a foot up (standing on one leg).
+
+``land_s > 0`` ends the horizontal travel that long before touchdown, so the sole comes down on
+its target at rest horizontally: a foot that touches down a little early (its target moved late, it
+tracks a few mm low) then lands where it was sent, without a sideways impact.
 """
 
 from __future__ import annotations
@@ -48,16 +52,28 @@ class SwingParams:
         apex_height_m: how far the sole rises above the line between its start and target heights.
         lift_s: if > 0, lift vertically for this long (and lower as long at the end), holding the
             apex height in between; 0 gives a single smooth arc.
+        land_s: the horizontal travel ends this long before touchdown (0: at touchdown).
     """
 
     apex_height_m: float = 0.06
     lift_s: float = 0.0
+    land_s: float = 0.0
+
+    def travel_window(self, duration: float) -> tuple[float, float]:
+        """``(start, end)`` of the horizontal travel in a swing of ``duration`` [s]."""
+        start, end = self.lift_s, duration - self.lift_s - self.land_s
+        if end <= start:
+            raise ValueError(f"swing lift_s {self.lift_s} and land_s {self.land_s} leave no time to "
+                             f"travel in a {duration} s swing")
+        return start, end
 
     def __post_init__(self):
         if not (math.isfinite(self.apex_height_m) and self.apex_height_m >= 0.0):
             raise ValueError(f"SwingParams.apex_height_m must be finite and >= 0, got {self.apex_height_m}")
         if not (math.isfinite(self.lift_s) and self.lift_s >= 0.0):
             raise ValueError(f"SwingParams.lift_s must be finite and >= 0, got {self.lift_s}")
+        if not (math.isfinite(self.land_s) and self.land_s >= 0.0):
+            raise ValueError(f"SwingParams.land_s must be finite and >= 0, got {self.land_s}")
 
 
 def swing_reference(start, target, duration: float, t: float, params: SwingParams):
@@ -73,11 +89,10 @@ def swing_reference(start, target, duration: float, t: float, params: SwingParam
     if not duration > 0.0:
         raise ValueError(f"swing duration must be positive, got {duration}")
     lift = params.lift_s
-    if 2.0 * lift >= duration:
-        raise ValueError(f"swing lift_s {lift} leaves no time to travel in a {duration} s swing")
+    travel_start, travel_end = params.travel_window(duration)
     t = min(max(float(t), 0.0), duration)
-    travel_time = duration - 2.0 * lift
-    q, dq, ddq = _quintic((t - lift) / travel_time)
+    travel_time = travel_end - travel_start
+    q, dq, ddq = _quintic((t - travel_start) / travel_time)
     dq, ddq = dq / travel_time, ddq / travel_time**2
     p0, p1 = np.asarray(start[:3], dtype=float), np.asarray(target[:3], dtype=float)
     delta = p1 - p0

@@ -70,7 +70,7 @@ class WalkingConfig:
     """The walking plan (see :func:`dcm_drake.plan_walk`); ``n_steps = 0`` stands still.
 
     Lengths in m, angles in rad, times in s. ``first_swing`` is 'left', 'right' or '' (automatic).
-    ``swing_apex_m`` and ``swing_lift_s`` shape the swing foot (:class:`SwingParams`).
+    ``swing_apex_m``, ``swing_lift_s`` and ``swing_land_s`` shape the swing foot (:class:`SwingParams`).
     ``start_s`` is the simulation time at which the plan starts.
     """
 
@@ -89,6 +89,7 @@ class WalkingConfig:
     ss_vrp_travel: float = 0.0
     swing_apex_m: float = 0.06
     swing_lift_s: float = 0.0
+    swing_land_s: float = 0.0
     start_s: float = 0.5
 
 

@@ -7,6 +7,10 @@ walking:
   n_steps: 8
   step_length: 0.2
   swing_apex_m: 0.09  # a higher swing: the moved foot must not touch down early
+  swing_land_s: 0.1  # ... and ends its sideways travel 0.1 s before touchdown, to land at rest
+controller:
+  whole_body:
+    swing_weight: 30.0  # tracks a moved target closely (10: 2 cm behind, 3 mm low at touchdown)
 pushes:
   - body: pelvis
     start_s: 4.85

@@ -168,16 +168,15 @@ class DcmPlanner(LeafSystem):
         Each tick, a quintic from the position, velocity and acceleration of the last tick to the
         current target at rest, at the end of the horizontal travel, is evaluated one tick on
         (:func:`quintic_to_rest`). With a fixed target this reproduces the nominal smoothstep; a
-        moved target bends the path with continuous position, velocity and acceleration. In the
-        last ``2 period`` of the travel the target is held.
+        moved target bends the path with continuous position, velocity and acceleration. From
+        ``2 period`` before the end of the travel on, the target is held.
         """
         index = min(max(bisect.bisect_right(self._phase_starts, t) - 1, 0), len(self._phase_starts) - 1)
         phase = self._plan.contact_schedule[index]
         if phase.swing_side is None:
             return
         start, target = self._moved_swing(index, offsets)
-        lift, duration = self._swing.lift_s, phase.duration_s
-        travel_end = duration - lift
+        lift, travel_end = self._swing.travel_window(phase.duration_s)
         tau = t - phase.start_s  # local time of the tick computed now
         tau_prev = tau - self._period
         previous = swing_xy.value()
@@ -186,7 +185,7 @@ class DcmPlanner(LeafSystem):
         else:
             p0, v0, a0, tau0 = previous[0:2], previous[2:4], previous[4:6], tau_prev
             if travel_end - tau0 <= 2.0 * self._period:
-                target[:2] = previous[6:8]
+                target[:2] = previous[6:8]  # held: the foot is (about to be) at rest over it
         if tau <= lift:
             p, v, a = start[:2], np.zeros(2), np.zeros(2)
         elif tau >= travel_end:
