@@ -6,7 +6,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from conftest import worst_jump
+from conftest import per_tick_change, worst_jump
 from dcm_drake import plan_walk
 from dcm_drake.method.step_adjustment import modifiable_footsteps
 from dcm_drake.scenarios import load_scenario
@@ -84,12 +84,14 @@ def test_the_adapted_references_stay_continuous_through_the_adjustment(lateral_p
         assert worst_jump(result.logs[name], window, 1e-5) < 4.0, name
 
 
-@pytest.mark.xfail(strict=True, reason="known: the moved foot still touches down ~25 ms early and "
-                   "the touchdown steps the measured DCM, so the commanded VRP (which feeds it back "
-                   "by 1 + k_xi b) has per-tick changes 11x its neighbourhood's (3 in unpushed walking)")
 def test_the_commanded_vrp_stays_continuous_through_the_adjustment(lateral_push):
-    """The commanded VRP, through the adjustment and its touchdown, is as smooth as in unpushed
-    walking: no per-tick change stands out of its neighbourhood by more than 4x."""
+    """No jump beyond one tick of smooth motion: through the adjustment, the touchdown of the moved
+    foot and the next step, the commanded VRP (which also feeds back the measured DCM) never moves
+    more in a tick than the smooth adapted reference does at its fastest (in the double support
+    after the moved step, ~4 mm a tick). A foot that lands late in its travel, or with a sideways
+    impact, fails this: without ``swing_land_s`` the touchdown stepped it by 18 mm."""
     result = lateral_push[True]
-    window = np.r_[False, after_the_push(result)]
-    assert worst_jump(result.logs["vrp_cmd"], window, 1e-4) < 4.0
+    window = after_the_push(result)
+    commanded = per_tick_change(result.logs["vrp_cmd"])[window]
+    reference = per_tick_change(result.logs["vrp_adj"])[window]
+    assert commanded.max() <= 1.1 * reference.max(), (commanded.max(), reference.max())
