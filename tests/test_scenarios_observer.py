@@ -11,16 +11,21 @@ def settled(result, start, end):
     return (result.times > start) & (result.times < end)
 
 
+def estimate_error(result, hold):
+    """``|F_hat - F| / |F|`` over the samples ``hold``: all three components (no one pushes
+    vertically, so a vertical estimate is error too)."""
+    applied, estimate = result.logs["push_force"][hold], result.logs["perturbation_force"][hold]
+    return np.linalg.norm(estimate - applied, axis=1) / np.linalg.norm(applied, axis=1)
+
+
 def test_stand_tug_leans_back_and_estimates_the_pull():
     result = simulate(load_scenario("stand_tug"))
     assert not result.fell
     push = result.scenario.pushes[0]
     hold = settled(result, push.start_s + push.ramp_s + 2.0, push.start_s + push.duration_s - push.ramp_s)
     applied = result.logs["push_force"][hold]
-    estimate = result.logs["perturbation_force"][hold]
-    # the estimate (all three components: no one pushes vertically) is within 10 % of the applied
-    # force once settled
-    error = np.linalg.norm(estimate - applied, axis=1) / np.linalg.norm(applied, axis=1)
+    # the estimate is within 10 % of the applied force once settled
+    error = estimate_error(result, hold)
     assert error.max() < 0.10, error.max()
     # pulled forward (+x), the robot leans back: its CoM goes behind its feet by ~(b^2/m) F ...
     b2_over_m = result.scenario.controller.b ** 2 / 75.6
@@ -43,8 +48,7 @@ def test_sustained_push_in_four_directions(direction_deg):
     result = simulate(scenario)
     assert not result.fell
     hold = settled(result, 8.0, 11.0)
-    applied, estimate = result.logs["push_force"][hold], result.logs["perturbation_force"][hold]
-    error = np.linalg.norm(estimate - applied, axis=1) / np.linalg.norm(applied, axis=1)
+    error = estimate_error(result, hold)
     assert error.max() < 0.10, error.max()
     lean = result.logs["com"][hold, :2] @ [np.cos(angle), np.sin(angle)]  # along the force
     assert lean.max() < -0.1, lean.max()  # ~(b^2/m) F = 0.14 m against it
@@ -52,7 +56,7 @@ def test_sustained_push_in_four_directions(direction_deg):
 
 
 def test_a_pull_at_the_torso_is_estimated_too():
-    """The whole-body QP models the estimate as acting on the pelvis; a pull 0.2 m higher, at the
+    """The whole-body QP models the estimate as acting on the pelvis; a pull 9 cm higher, at the
     torso, is still estimated within 10 % (and leaned against without a fall)."""
     scenario = load_scenario("stand_tug")
     scenario.duration_s = 8.0
@@ -60,8 +64,7 @@ def test_a_pull_at_the_torso_is_estimated_too():
     result = simulate(scenario)
     assert not result.fell
     hold = settled(result, 5.0, 8.0)
-    applied, estimate = result.logs["push_force"][hold], result.logs["perturbation_force"][hold]
-    error = np.linalg.norm(estimate - applied, axis=1) / np.linalg.norm(applied, axis=1)
+    error = estimate_error(result, hold)
     assert error.max() < 0.10, error.max()
 
 

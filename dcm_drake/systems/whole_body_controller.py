@@ -146,7 +146,7 @@ class WholeBodyController(LeafSystem):
     ``-F_hat/m``) that the plant does not realise, and its contact forces are then not the ones the
     plant produces (standing pulled at the pelvis by 148 N, the observer's estimate was then 12 %
     off, 18 N of it vertical; with the force in the model it is exact, and for a pull at the
-    torso, 0.2 m higher, within 5 %).
+    torso origin, 9 cm higher, within 5 %).
 
     The initial torques are computed by an initialisation event from the initial inputs, so the
     first simulated step is already balanced.
