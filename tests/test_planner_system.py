@@ -86,17 +86,23 @@ def test_bad_arguments_raise(plan, kwargs):
         DcmPlanner(plan, **kwargs)
 
 
-def test_moving_a_footstep_mid_swing_keeps_the_swing_smooth(plan):
+@pytest.mark.parametrize("land_s", [0.0, 0.1])
+def test_moving_a_footstep_mid_swing_keeps_the_swing_smooth(plan, land_s):
     """A footstep offset that jumps mid-swing bends the swing-foot path: continuous position,
-    velocity and acceleration, and the foot lands on the moved target. Zero offsets change nothing."""
+    velocity and acceleration, and the foot lands on the moved target. Zero offsets change nothing.
+    With ``land_s`` the foot is over the moved target, at rest horizontally, that long before it lands."""
     from pydrake.systems.primitives import ConstantVectorSource
+
+    from dcm_drake.method.swing import SwingParams
+
+    params = SwingParams(land_s=land_s)
 
     swing = [p for p in plan.contact_schedule if p.swing_side][1]  # footstep 1, the left foot
     t_jump = swing.start_s + 0.4 * swing.duration_s
     runs = {}
     for label, offset in (("zero", 0.0), ("moved", 0.05)):
         builder = DiagramBuilder()
-        planner = builder.AddSystem(DcmPlanner(plan))
+        planner = builder.AddSystem(DcmPlanner(plan, params))
         offsets = np.zeros(3 * len(plan.footsteps))
         source = builder.AddSystem(ConstantVectorSource(offsets))
         builder.Connect(source.get_output_port(), planner.GetInputPort("footstep_offsets"))
@@ -111,7 +117,7 @@ def test_moving_a_footstep_mid_swing_keeps_the_swing_smooth(plan):
         log = logger.FindLog(simulator.get_context())
         runs[label] = (log.sample_times(), log.data().T[:, :10])  # the left foot's refs
     times, zero = runs["zero"]
-    nominal = np.array([planner_sample for planner_sample in (DcmPlanner(plan).sample(t)["foot_refs"][:10] for t in times)])
+    nominal = np.array([planner_sample for planner_sample in (DcmPlanner(plan, params).sample(t)["foot_refs"][:10] for t in times)])
     np.testing.assert_allclose(zero, nominal, atol=1e-9)
     _, moved = runs["moved"]
     p, v, a = moved[:, 0:3], moved[:, 3:6], moved[:, 6:9]
@@ -121,3 +127,6 @@ def test_moving_a_footstep_mid_swing_keeps_the_swing_smooth(plan):
     assert np.abs(np.diff(a, axis=0)).max() < 0.5  # m/s^2 per tick: no acceleration jump
     landed = times > swing.end_s
     np.testing.assert_allclose(p[landed, 1], plan.footsteps[1].position[1] + 0.05, atol=1e-9)
+    landing = (times > swing.end_s - land_s + 2e-3) & (times <= swing.end_s)
+    np.testing.assert_allclose(p[landing, 1], plan.footsteps[1].position[1] + 0.05, atol=1e-9)
+    np.testing.assert_allclose(v[landing, :2], 0.0, atol=1e-9)
