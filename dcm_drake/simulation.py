@@ -76,9 +76,11 @@ class SimulationResult:
             positions.append(frame.CalcPoseInWorld(context).translation())
         return np.array(positions).reshape(-1, 3)
 
-    def dcm_error(self) -> tuple[float, float]:
-        """Horizontal DCM tracking error ``|xi - xi_ref|``: (RMS, max) [m] over the run."""
-        error = np.linalg.norm(self.logs["dcm"][:, :2] - self.logs["dcm_ref"][:, :2], axis=1)
+    def dcm_error(self, reference: str = "dcm_ref") -> tuple[float, float]:
+        """Horizontal DCM tracking error ``|xi - xi_ref|``: (RMS, max) [m] over the run, against the
+        logged ``reference`` (the planned ``dcm_ref``, or ``dcm_adj``, the reference adapted to the
+        step adjustments, which (41) tracks)."""
+        error = np.linalg.norm(self.logs["dcm"][:, :2] - self.logs[reference][:, :2], axis=1)
         return float(np.sqrt(np.mean(error**2))), float(error.max())
 
     def landing_errors(self, settle_s: float = 0.05) -> np.ndarray:
@@ -134,6 +136,12 @@ class SimulationResult:
             + f" ({self.simulated_s:.2f} s simulated)",
             f"distance walked (CoM, horizontal): {np.linalg.norm(com[-1, :2] - com[0, :2]):.3f} m",
             f"DCM tracking error: RMS {rms * 100:.2f} cm, max {worst * 100:.2f} cm",
+            *(
+                ["  against the reference adapted to the step adjustments: RMS {:.2f} cm, max {:.2f} cm".format(
+                    *(100 * e for e in self.dcm_error("dcm_adj")))]
+                if "dcm_adj" in self.logs
+                else []
+            ),
             (
                 f"footstep landing error: mean {landing.mean() * 100:.2f} cm, max {landing.max() * 100:.2f} cm"
                 f" over {landing.size} footsteps"
