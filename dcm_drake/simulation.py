@@ -11,6 +11,7 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import LogVectorOutput
 
 from dcm_drake.diagram import CONTROL_PERIOD, build_walking_diagram
+from dcm_drake.robot import HUMANOID
 from dcm_drake.scenarios import Scenario
 
 LOGGED_PORTS = (
@@ -67,6 +68,10 @@ class SimulationResult:
         """(n_samples, 3) world position of a body's origin, from the logged plant states."""
         return self.frame_positions(self.plant.GetBodyByName(body_name).body_frame())
 
+    def sole_positions(self, side: str, samples=slice(None)) -> np.ndarray:
+        """(n, 3) world position of the ``side`` ('left' or 'right') sole centre at the chosen samples."""
+        return self.frame_positions(self.plant.GetFrameByName(HUMANOID.sole_frame_names[side[0]]), samples)
+
     def frame_positions(self, frame, samples=slice(None)) -> np.ndarray:
         """(n, 3) world position of a frame's origin at the chosen samples of the logged states."""
         plant, context = self.plant, self.plant.CreateDefaultContext()
@@ -98,8 +103,7 @@ class SimulationResult:
             if t > self.simulated_s:
                 break
             sample = int(np.searchsorted(self.times, t))
-            frame = self.plant.GetFrameByName(f"{phase.swing_side[0]}_sole")
-            landed = self.frame_positions(frame, slice(sample, sample + 1))[0]
+            landed = self.sole_positions(phase.swing_side, slice(sample, sample + 1))[0]
             target = phase.swing_target.position.copy()
             if offsets is not None:
                 k = index[id(phase.swing_target)]
@@ -112,8 +116,7 @@ class SimulationResult:
         touchdown (or the start) to its next lift-off (or the end of the run)."""
         start, worst = self.scenario.walking.start_s, 0.0
         for side in ("left", "right"):
-            frame = self.plant.GetFrameByName(f"{side[0]}_sole")
-            positions = self.frame_positions(frame)
+            positions = self.sole_positions(side)
             stand_from = 0.0
             swings = [p for p in self.plan.contact_schedule if p.swing_side == side]
             for lift_off, touch_down in [(start + p.start_s, start + p.end_s + settle_s) for p in swings] + [(self.simulated_s, None)]:

@@ -87,7 +87,7 @@ def test_turn_ends_facing_left(walks):
 
 def test_stairs_end_on_the_top_stair(walks):
     result = walks("stairs_up")
-    soles = [result.frame_positions(result.plant.GetFrameByName(f"{s}_sole"), slice(-1, None))[0] for s in "lr"]
+    soles = [result.sole_positions(side, slice(-1, None))[0] for side in ("left", "right")]
     for sole in soles:
         assert sole[2] == pytest.approx(0.3, abs=0.005)
     assert result.logs["com"][-1, 2] == pytest.approx(0.3 + result.scenario.controller.dz_vrp, abs=0.01)

@@ -64,7 +64,7 @@ def test_the_lateral_push_topples_the_robot_without_step_adjustment_only(lateral
     start = result.scenario.walking.start_s
     swing = next(p for p in result.plan.contact_schedule if p.swing_side and start + p.start_s <= push.start_s < start + p.end_s)
     sample = int(np.searchsorted(result.times, start + swing.end_s + 0.05))
-    landed = result.frame_positions(result.plant.GetFrameByName(f"{swing.swing_side[0]}_sole"), slice(sample, sample + 1))[0]
+    landed = result.sole_positions(swing.swing_side, slice(sample, sample + 1))[0]
     assert landed[1] - swing.swing_target.position[1] > 0.05
     assert result.stance_slip() < 5e-3
 

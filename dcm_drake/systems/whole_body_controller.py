@@ -9,7 +9,6 @@ The torques are held in discrete state, i.e. they reach the plant one tick after
 were computed from.
 """
 
-
 import math
 import time
 from dataclasses import asdict, dataclass
@@ -22,7 +21,6 @@ from dcm_drake.control.qp import WholeBodyQp, orientation_pd, rpy_to_rotation
 from dcm_drake.method.observer import compensated_contact_force
 from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.robot import HUMANOID, SIDES, HumanoidInfo
-
 
 
 @dataclass
