@@ -59,6 +59,10 @@ def main():
     parser.add_argument("--iterations", type=int, default=6)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--png", default="push_envelope.png")
+    parser.add_argument("--check", type=float, nargs="*", default=[0.5, 0.75, 0.9],
+                        help="after the bisection, also try these fractions of each result: survival "
+                             "need not be monotonic in the impulse, so a result is only 'verified' "
+                             "if these smaller pushes are survived too")
     args = parser.parse_args()
     angles = [math.radians(a) for a in args.angles] if args.angles else [2 * math.pi * k / args.directions for k in range(args.directions)]
     scenario = load_scenario("walk_push_lateral")
@@ -72,11 +76,20 @@ def main():
             for (a, p, impulse, adj), ok in zip(trials, pool.map(survives, trials)):
                 (lo if ok else hi)[(a, p, adj)] = impulse
             print(f"  bisection {it + 1}/{args.iterations} done ({time.perf_counter() - start:.0f} s)", file=sys.stderr)
+        checks = [(a, p, f * lo[(a, p, adj)], adj) for a, p, adj in cases for f in args.check if lo[(a, p, adj)] > 0]
+        failed = {}
+        for (a, p, impulse, adj), ok in zip(checks, pool.map(survives, checks)):
+            if not ok:
+                failed[(a, p, adj)] = min(impulse, failed.get((a, p, adj), math.inf))
+        print(f"  checks of smaller pushes done ({time.perf_counter() - start:.0f} s)", file=sys.stderr)
     print(f"largest survived impulse (0.1 s at the pelvis, left single support), resolution {MAX_IMPULSE / 2**args.iterations:.1f} N s")
-    print(f"{'dir [deg]':>9} {'phase':>5} {'adjust':>7} {'N s':>6} {'N s/kg':>7} {'LIP bound N s':>13} {'fraction':>8}")
+    print(f"'smaller fell': the smallest of {args.check} x the result that fell (survival is not monotonic), '-': none")
+    print(f"{'dir [deg]':>9} {'phase':>5} {'adjust':>7} {'N s':>6} {'N s/kg':>7} {'LIP bound N s':>13} {'fraction':>8} {'smaller fell':>12}")
     for a, p, adj in cases:
         bound = lip_bound(mass, b, (1.0 - p) * scenario.walking.single_support_s, FootstepLimits(), a)
-        print(f"{math.degrees(a):9.0f} {p:5.2f} {str(adj):>7} {lo[(a, p, adj)]:6.1f} {lo[(a, p, adj)] / mass:7.3f} {bound:13.1f} {lo[(a, p, adj)] / bound:8.2f}")
+        fell = f"{failed[(a, p, adj)]:.1f}" if (a, p, adj) in failed else "-"
+        print(f"{math.degrees(a):9.0f} {p:5.2f} {str(adj):>7} {lo[(a, p, adj)]:6.1f} {lo[(a, p, adj)] / mass:7.3f} "
+              f"{bound:13.1f} {lo[(a, p, adj)] / bound:8.2f} {fell:>12}")
     try:
         import matplotlib
 

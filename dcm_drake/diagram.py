@@ -190,10 +190,14 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
         adjuster = builder.AddNamedSystem(
             "step_adjuster",
             StepAdjuster(plan, FootstepLimits(), period=CONTROL_PERIOD, start_time_s=scenario.walking.start_s,
-                         freeze_s=max(0.1, scenario.walking.swing_land_s)),  # the foot cannot follow later
+                         freeze_s=max(0.1, scenario.walking.swing_land_s),  # the foot cannot follow later
+                         shift_following=scenario.step_adjuster.shift_following,
+                         blend_s=scenario.step_adjuster.blend_s, k_xi=scenario.controller.k_xi,
+                         timing=scenario.step_adjuster.timing if scenario.step_adjuster.timing.enabled else None),
         )
         builder.Connect(estimator.GetOutputPort("dcm"), adjuster.GetInputPort("dcm"))
-        builder.Connect(adjuster.GetOutputPort("footstep_offsets"), planner.GetInputPort("footstep_offsets"))
+        for name in ("footstep_offsets", "phase_durations"):
+            builder.Connect(adjuster.GetOutputPort(name), planner.GetInputPort(name))
         references = {"dcm_ref": adjuster.GetOutputPort("dcm_adj"), "vrp_ref": adjuster.GetOutputPort("vrp_adj")}
     for name, port in references.items():
         builder.Connect(port, tracking.GetInputPort(name))
@@ -225,7 +229,7 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
             builder, scenario, estimator, tracking, controller
         )
     if adjuster is not None:
-        for name in ("dv_adj", "dcm_adj", "vrp_adj", "d_phi", "footstep_offsets"):
+        for name in ("dv_adj", "dcm_adj", "vrp_adj", "d_phi", "footstep_offsets", "phase_durations"):
             exports[name] = adjuster.GetOutputPort(name)
     for name, port in exports.items():
         builder.ExportOutput(port, name)

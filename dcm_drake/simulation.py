@@ -31,7 +31,7 @@ LOGGED_PORTS = (
     "push_force",
 )
 #: Logged too when the diagram has them (step adjuster, disturbance observer).
-OPTIONAL_PORTS = ("perturbation_force", "dv_adj", "dcm_adj", "vrp_adj", "footstep_offsets")
+OPTIONAL_PORTS = ("perturbation_force", "dv_adj", "dcm_adj", "vrp_adj", "footstep_offsets", "phase_durations")
 #: The robot has fallen when its pelvis is this low [m] (it stands at ~0.99 m) ...
 FALL_PELVIS_HEIGHT = 0.6
 #: ... or its pelvis z axis tilts this far from vertical [rad].
@@ -54,7 +54,7 @@ class SimulationResult:
     fall_time_s: float | None
     wall_time_s: float
     plant: object = dataclasses.field(repr=False, default=None)
-    plan: object = dataclasses.field(repr=False, default=None)  # the WalkingPlan the planner served
+    plan: object = dataclasses.field(repr=False, default=None)  # the WalkingPlan followed (as retimed)
 
     @property
     def simulated_s(self) -> float:
@@ -215,4 +215,7 @@ def simulate(
     logs = {name: logger.FindLog(context).data().T.copy() for name, logger in loggers.items()}
     times = loggers["com"].FindLog(context).sample_times().copy()
     plan = walking.GetSubsystemByName("planner").plan
+    if walking.HasSubsystemNamed("step_adjuster"):  # the plan as retimed by step-timing adaptation
+        adjuster = walking.GetSubsystemByName("step_adjuster")
+        plan = adjuster.plan_in(adjuster.GetMyContextFromRoot(context))
     return SimulationResult(scenario, times, logs, bool(fall), fall[0] if fall else None, wall, plant, plan)

@@ -31,7 +31,8 @@ def test_ports_and_periodic_update(plan):
     planner = DcmPlanner(plan)
     for name, size in PORTS.items():
         assert planner.GetOutputPort(name).size() == size
-    assert planner.num_input_ports() == 1  # footstep_offsets, optional (from the step adjuster)
+    assert planner.num_input_ports() == 2  # footstep_offsets, phase_durations: optional (from the step adjuster)
+    assert planner.GetInputPort("phase_durations").size() == plan.trajectory.n_phases
     assert planner.GetInputPort("footstep_offsets").size() == 3 * len(plan.footsteps)
     assert planner.GetUniquePeriodicDiscreteUpdateAttribute().period_sec() == pytest.approx(1e-3)
 

@@ -21,6 +21,12 @@ Beyond the paper: an adjusted footstep is kept inside the region the stance leg 
 (:class:`~dcm_drake.method.walking_plan.FootstepLimits`); what the clamped step cannot cancel is
 left to force modulation now and to the following steps (N-step recovery), since the next
 footstep becomes modifiable at touchdown and sees the remaining error.
+
+Also beyond the paper, step-timing adaptation (:class:`StepTiming`): when even the following
+footstep could not cancel what the clamped one leaves (a push towards the stance side, which the
+swing foot cannot step across), the current swing, the next double support and the next swing are
+shortened, just enough, so that the next footstep lands sooner, while the error has grown less. The
+DCM reference is then planned anew for the new timing (:func:`~dcm_drake.method.walking_plan.retimed`).
 """
 
 from __future__ import annotations
@@ -29,7 +35,7 @@ import dataclasses
 
 import numpy as np
 
-from dcm_drake.method.walking_plan import Footstep, FootstepLimits, WalkingPlan
+from dcm_drake.method.walking_plan import Footstep, FootstepLimits, WalkingPlan, retimed
 
 HORIZONTAL = np.array([1.0, 1.0, 0.0])
 
@@ -129,3 +135,152 @@ def clamp_to_reach(position, stance: Footstep, side: str, limits: FootstepLimits
     clamped[0] = stance.position[0] + c * forward - s * lateral
     clamped[1] = stance.position[1] + s * forward + c * lateral
     return clamped
+
+
+def stance_of(plan: WalkingPlan, k: int, moved: np.ndarray) -> Footstep:
+    """Where the stance foot of footstep ``k``'s swing stands, with the footsteps moved by ``moved``
+    ((n_steps, 3) offsets; the initial feet do not move)."""
+    if k == 0:
+        first = plan.footsteps[0]
+        return plan.initial_feet["left" if first.side == "right" else "right"]
+    stance = plan.footsteps[k - 1]
+    return Footstep(stance.side, stance.position + moved[k - 1], stance.yaw)
+
+
+def reachable_adjustment(plan, footsteps, k, dv, adjustments, limits, shift_following=False) -> np.ndarray:
+    """``dv`` for footstep ``k`` (on top of ``adjustments``, (n_steps, 3), ``adjustments[k]`` excluded)
+    changed so that the footstep lands inside ``limits`` around its (moved) stance foot."""
+    moved = footstep_positions_offsets(adjustments, shift_following)
+    step = plan.footsteps[k]
+    position = step.position + moved[k] + dv
+    return clamp_to_reach(position, stance_of(plan, k, moved), step.side, limits) - step.position - moved[k]
+
+
+@dataclasses.dataclass
+class StepTiming:
+    """Step-timing adaptation (beyond the paper): how far the next steps may be hurried.
+
+    Args:
+        enabled: adapt the timing at all.
+        min_remaining_swing_s: the current swing lands no sooner than this after the decision.
+        min_double_support_s, min_single_support_s: the next double support and swing are
+            shortened to no less than these.
+        reach_margin: the following footstep must be caught within this fraction of the reach
+            (the prediction assumes the error persists, while it grows once the VRP saturates).
+        levels: how many evenly spaced shortenings, from none to the minima, are tried (1: if
+            the plan's own timing does not do, straight to the minima; measured best, since the
+            look-ahead is optimistic once the VRP saturates).
+    """
+
+    enabled: bool = True
+    min_remaining_swing_s: float = 0.15
+    min_double_support_s: float = 0.05
+    min_single_support_s: float = 0.3
+    reach_margin: float = 0.8
+    levels: int = 1
+
+    def __post_init__(self):
+        for name in ("min_remaining_swing_s", "min_double_support_s", "min_single_support_s"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0.0):
+                raise ValueError(f"StepTiming.{name} must be finite and positive, got {value}")
+        if not (0.0 < self.reach_margin <= 1.0):
+            raise ValueError(f"StepTiming.reach_margin must be in (0, 1], got {self.reach_margin}")
+        if int(self.levels) != self.levels or self.levels < 1:
+            raise ValueError(f"StepTiming.levels must be an integer >= 1, got {self.levels}")
+
+
+def shortened_durations(durations, k: int, t: float, fraction: float, timing: StepTiming) -> np.ndarray:
+    """Phase durations with footstep ``k``'s swing (phase ``2 k + 2``), the double support after it
+    and the next swing shortened by ``fraction`` (0: not at all, 1: to the minima of ``timing``) of
+    what each may lose; a swing lasts at least ``min_single_support_s`` and, if under way, lands
+    no sooner than ``min_remaining_swing_s`` after plan time ``t``."""
+    durations = np.array(durations, dtype=float)
+    swing = 2 * k + 2
+    elapsed = t - float(np.sum(durations[:swing]))  # < 0 in the double support before the swing
+    shortest = max(timing.min_single_support_s, elapsed + timing.min_remaining_swing_s)
+    durations[swing] -= fraction * max(durations[swing] - shortest, 0.0)
+    for phase, minimum in ((swing + 1, timing.min_double_support_s), (swing + 2, timing.min_single_support_s)):
+        durations[phase] -= fraction * max(durations[phase] - minimum, 0.0)
+    return durations
+
+
+def dcm_error(plan, footsteps, t, dcm, adjustments) -> np.ndarray:
+    """``xi_err = xi - xi_ref`` (31) at plan time ``t``, the reference moved by the footstep
+    ``adjustments`` ((n_steps, 3)) already made."""
+    _, xi_ref, _ = references(plan.trajectory, t, waypoint_offsets(footsteps, adjustments))
+    return np.asarray(dcm, dtype=float) - xi_ref
+
+
+def next_step_catches(plan, footsteps, k, t, dcm, adjustments, limits, margin, shift_following=False) -> bool:
+    """Whether footstep ``k + 1`` can cancel what footstep ``k``, clamped to its reach, leaves of
+    the DCM error of the measured ``dcm`` at plan time ``t`` (beyond the paper: a two-step
+    look-ahead of (32)).
+
+    Footstep ``k`` moved by ``dv_k`` (reachable) cancels ``s_k dv_k`` of the error at its touchdown;
+    the rest, left to grow as the reference does, is cancelled at the same instant by footstep
+    ``k + 1`` moved by ``rest / s_(k+1,k)``, where ``s_(k+1,k)`` is that footstep's (smaller)
+    influence on the DCM at footstep ``k``'s touchdown. Caught if that lands within ``margin`` of
+    the reach around footstep ``k`` where it lands.
+    """
+    footstep, xi_err = footsteps[k], dcm_error(plan, footsteps, t, dcm, adjustments)
+    dv = reachable_adjustment(plan, footsteps, k, adjustment(footstep, xi_err), adjustments, limits, shift_following)
+    rest = HORIZONTAL * np.asarray(xi_err, dtype=float) - footstep.s * dv
+    if np.linalg.norm(rest) < 1e-4:
+        return True
+    if k + 1 >= len(footsteps):
+        return False
+    influence = float(plan.trajectory.boundary_maps[0][footstep.phi_ta] @ footsteps[k + 1].weights)
+    following = np.array(adjustments, dtype=float)
+    following[k] += dv
+    wanted = rest / influence
+    scaled = dataclasses.replace(
+        limits, max_forward_m=margin * limits.max_forward_m, max_backward_m=margin * limits.max_backward_m,
+        max_width_m=limits.min_width_m + margin * (limits.max_width_m - limits.min_width_m),
+    )
+    caught = reachable_adjustment(plan, footsteps, k + 1, wanted, following, scaled, shift_following)
+    return bool(np.linalg.norm(caught - wanted) < 1e-3)
+
+
+def hurried_plan(plan, footsteps, k, t, dcm, adjustments, limits, timing: StepTiming, shift_following=False):
+    """The least hurried timing (of ``timing.levels`` shortenings) with which footstep ``k + 1``
+    catches what footstep ``k`` cannot (:func:`next_step_catches`), or the most hurried if none
+    does; None if ``plan``'s own timing already does, or cannot be hurried.
+
+    Returns ``(retimed plan, its modifiable footsteps)``.
+    """
+    if not timing.enabled or k + 1 >= len(footsteps):
+        return None
+    if next_step_catches(plan, footsteps, k, t, dcm, adjustments, limits, timing.reach_margin, shift_following):
+        return None
+    durations = plan.trajectory.durations
+    candidate = None
+    for level in range(1, timing.levels + 1):
+        shorter = shortened_durations(durations, k, t, level / timing.levels, timing)
+        if np.allclose(shorter, durations):
+            break  # at the minima already
+        candidate = retimed(plan, shorter)
+        candidate_footsteps = modifiable_footsteps(candidate, shift_following)
+        if next_step_catches(candidate, candidate_footsteps, k, t, dcm, adjustments, limits, timing.reach_margin,
+                             shift_following):
+            break
+    return None if candidate is None else (candidate, candidate_footsteps)
+
+
+
+def handover_offset(old, new, k_xi, b: float) -> np.ndarray:
+    """The VRP offset that keeps the commanded VRP of (41), ``v_ref + (I + K_xi b)(xi - xi_ref)``,
+    where it was when the adapted references jump from ``old = (xi, v)`` to ``new = (xi, v)``
+    (beyond the paper: at a new timing, or when the next footstep becomes modifiable)."""
+    (xi_old, v_old), (xi_new, v_new) = old, new
+    gain = 1.0 + np.asarray(k_xi, dtype=float) * b
+    return (np.asarray(v_old, dtype=float) - v_new) - gain * (np.asarray(xi_old, dtype=float) - xi_new)
+
+
+def handover_fade(tau: float, duration: float) -> float:
+    """How much of a :func:`handover_offset` is left ``tau`` after the jump: 1 at 0, falling
+    smoothly (zero slope at both ends) to 0 at ``duration``."""
+    if tau >= duration:
+        return 0.0
+    s = max(tau, 0.0) / duration
+    return 1.0 - s * s * s * (10.0 + s * (-15.0 + 6.0 * s))

@@ -227,8 +227,12 @@ class WalkingPlan:
 
     def contact_phase_at(self, t: float) -> ContactPhase:
         """The contact phase at time ``t`` (clamped to the plan: before, the first; after, the last)."""
+        return self.contact_schedule[self.contact_phase_index(t)]
+
+    def contact_phase_index(self, t: float) -> int:
+        """The index in ``contact_schedule`` of :meth:`contact_phase_at` ``(t)``."""
         index = bisect.bisect_right(self._phase_starts, float(t)) - 1
-        return self.contact_schedule[min(max(index, 0), len(self.contact_schedule) - 1)]
+        return min(max(index, 0), len(self.contact_schedule) - 1)
 
     @functools.cached_property
     def _phase_starts(self) -> list:
@@ -413,3 +417,26 @@ def plan_walk(
     return plan_from_footsteps(
         footsteps, initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits
     )
+
+
+def retimed(plan: WalkingPlan, durations) -> WalkingPlan:
+    """``plan`` with new phase durations (beyond the paper: step-timing adaptation).
+
+    ``durations``: (n_phi,) the trajectory's phase durations (see :attr:`DcmTrajectory.durations`),
+    each > 0; the footsteps and VRP waypoints stay. The DCM reference is planned anew by the
+    backward iteration (15)-(18) for the new timing, and the contact schedule follows it. The two
+    initial-transfer phases must keep their durations, since D2 fixed ``w2`` for them.
+    """
+    durations = np.array(durations, dtype=float)
+    old = plan.trajectory.durations
+    if durations.shape != old.shape:
+        raise ValueError(f"retimed: {old.size} phase durations expected, got shape {durations.shape}")
+    if not np.all(np.isfinite(durations) & (durations > 0.0)):
+        raise ValueError(f"retimed: phase durations must be finite and positive, got {durations}")
+    if not np.array_equal(durations[:2], old[:2]):
+        raise ValueError("retimed: the initial transfer (phases 0, 1) cannot be retimed (D2 fixed w2 for it)")
+    trajectory = DcmTrajectory(plan.trajectory.vrp_waypoints, durations, plan.b, plan.trajectory.order)
+    footsteps = plan.footsteps
+    stances = (plan.initial_feet[_other(footsteps[0].side)], *footsteps[:-1])
+    schedule = _contact_schedule(trajectory.phase_start_times.tolist(), footsteps, stances, plan.initial_feet)
+    return dataclasses.replace(plan, trajectory=trajectory, contact_schedule=schedule)

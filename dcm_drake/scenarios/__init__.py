@@ -13,6 +13,7 @@ from typing import List
 
 from pydrake.common.yaml import yaml_load_typed
 
+from dcm_drake.method.step_adjustment import StepTiming
 from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.systems.whole_body_controller import WholeBodyControllerParams
 
@@ -116,6 +117,27 @@ class ControllerConfig:
 
 
 @dataclasses.dataclass
+class StepAdjusterConfig:
+    """Options of step adjustment beyond the paper (used when ``Scenario.step_adjustment``).
+
+    Args:
+        shift_following: a moved footstep moves the later ones with it, so after a push the walk
+            goes on along a shifted path instead of stepping back across the push (see
+            :func:`~dcm_drake.method.step_adjustment.modifiable_footsteps`).
+        timing: step-timing adaptation (:class:`StepTiming`): hurry the next steps when the next
+            footstep could not catch what a clamped one leaves; ``enabled: false`` keeps the
+            paper's fixed timing.
+        blend_s: when the adapted references jump (a new timing, the next footstep becoming
+            modifiable), the commanded VRP is kept where it was and brought to the new one's in
+            this long [s]; 0: it jumps, as in the paper.
+    """
+
+    shift_following: bool = True
+    blend_s: float = 0.05
+    timing: StepTiming = dataclasses.field(default_factory=StepTiming)
+
+
+@dataclasses.dataclass
 class Scenario:
     """One simulation.
 
@@ -128,6 +150,7 @@ class Scenario:
         terrain: fixed boxes on the ground (:class:`TerrainBox`), e.g. a staircase.
         friction: ground friction coefficient (static = dynamic).
         step_adjustment: move footsteps to recover from pushes (paper III-A).
+        step_adjuster: how step adjustment moves footsteps and timing (:class:`StepAdjusterConfig`).
         disturbance_observer: estimate and lean against sustained forces (paper III-C).
     """
 
@@ -139,6 +162,7 @@ class Scenario:
     terrain: List[TerrainBox] = dataclasses.field(default_factory=list)
     friction: float = 1.0
     step_adjustment: bool = False
+    step_adjuster: StepAdjusterConfig = dataclasses.field(default_factory=StepAdjusterConfig)
     disturbance_observer: bool = False
 
     def validate(self) -> None:

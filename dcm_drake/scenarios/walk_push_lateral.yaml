@@ -12,6 +12,8 @@ walking:
 controller:
   whole_body:
     swing_weight: 30.0  # tracks a moved target closely (10: 2 cm behind, 3 mm low at touchdown)
+    pelvis_weight: 2.0  # the upper body stays nearer upright through hurried steps (1: rolls 0.5 rad)
+    torso_weight: 2.0
 pushes:
   - body: pelvis
     start_s: 4.85

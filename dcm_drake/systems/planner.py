@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import bisect
 import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from dcm_drake.method.swing import SwingParams, evaluate_quintic, quintic_to_rest, swing_reference
-from dcm_drake.method.walking_plan import SIDES, WalkingPlan
+from dcm_drake.method.walking_plan import SIDES, WalkingPlan, retimed
 
 # Output ports, each backed by its own discrete-state group: name -> size.
 OUTPUT_SIZES = {
@@ -24,6 +23,11 @@ OUTPUT_SIZES = {
     "torso_rpy_ref": 3,  # [0, 0, mean yaw of the two sole references]
     "swing_progress": 1,  # fraction of the current single support elapsed, 0 in double support
 }
+
+
+# A hurried swing comes down this long before its touchdown: a fast descent tracks a few mm high,
+# and a foot still in the air when the controller counts it in contact is pushed away.
+HURRIED_SETTLE_S = 0.03
 
 
 class DcmPlanner(LeafSystem):
@@ -54,8 +58,7 @@ class DcmPlanner(LeafSystem):
             raise ValueError(f"start_time_s must be finite, got {start_time_s}")
         self._plan, self._swing = plan, swing or SwingParams()
         self._period, self._start_time_s = float(period), float(start_time_s)
-        # Per contact phase (looked up by bisection): what stays constant through the phase.
-        self._phase_starts = [phase.start_s for phase in plan.contact_schedule]
+        # Per contact phase: what stays constant through the phase (retiming keeps the phases).
         self._phase_outputs = [self._constant_outputs(phase) for phase in plan.contact_schedule]
         # For each single support: the indices (in plan.footsteps; -1: an initial foot) of the
         # footsteps the swing foot leaves and lands on, to apply the step adjuster's offsets.
@@ -71,13 +74,18 @@ class DcmPlanner(LeafSystem):
             self._standing.append({side: index.get(id(feet[side]), -1) for side in SIDES})
         n = len(plan.footsteps)
         self._offsets = self.DeclareVectorInputPort("footstep_offsets", 3 * max(n, 1))
+        # Optional: the phase durations of a retimed plan (the step adjuster's step-timing adaptation).
+        self._durations = self.DeclareVectorInputPort("phase_durations", plan.trajectory.n_phases)
+        self._retimed = {plan.trajectory.durations.tobytes(): plan}  # cache: plan by its durations
         self._state_index = {}
         for name, value in self.sample(0.0).items():
             self._state_index[name] = self.DeclareDiscreteState(BasicVector(value))
             self.DeclareStateOutputPort(name, self._state_index[name])
         # The swing foot's horizontal position, velocity, acceleration at the last update, and its
-        # target then: the swing is replanned from them whenever the target moves (see _update).
-        self._swing_xy = self.DeclareDiscreteState(np.zeros(8))
+        # target then: the swing is replanned from them whenever the target moves (see _update);
+        # then its height, vertical velocity and acceleration, the touchdown time the swing began
+        # with, and 1 once it was hurried (retimed) in the air.
+        self._swing_xy = self.DeclareDiscreteState(np.zeros(13))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
     @property
@@ -97,16 +105,27 @@ class DcmPlanner(LeafSystem):
             "foot_refs": refs,
         }
 
-    def sample(self, time: float, offsets=None) -> dict:
+    def plan_for(self, durations=None) -> WalkingPlan:
+        """The plan with these phase durations (None: the nominal plan)."""
+        if durations is None:
+            return self._plan
+        key = np.asarray(durations, dtype=float).tobytes()
+        if key not in self._retimed:
+            self._retimed[key] = retimed(self._plan, durations)
+        return self._retimed[key]
+
+    def sample(self, time: float, offsets=None, plan: WalkingPlan | None = None) -> dict:
         """Every output at simulation ``time``, as a dict of arrays, with the footsteps moved by
-        ``offsets`` ((n_steps, 3), default none). Without moving footsteps this is exactly what the
-        update stores; with them, the update replans the swing foot's horizontal path smoothly."""
+        ``offsets`` ((n_steps, 3), default none), following ``plan`` (a :func:`retimed` version of
+        the nominal plan; default the nominal plan). Without moving footsteps this is exactly what
+        the update stores; with them, the update replans the swing foot's path smoothly."""
         t = float(time) - self._start_time_s
-        trajectory = self._plan.trajectory
+        plan = plan or self._plan
+        trajectory = plan.trajectory
         vrp, dcm, dcm_dot = trajectory.evaluate(t)
         com, com_dot = trajectory.com_and_velocity(t)
-        index = min(max(bisect.bisect_right(self._phase_starts, t) - 1, 0), len(self._phase_starts) - 1)
-        phase, constant = self._plan.contact_schedule[index], self._phase_outputs[index]
+        index = plan.contact_phase_index(t)
+        phase, constant = plan.contact_schedule[index], self._phase_outputs[index]
         foot_refs, foot_targets, progress = constant["foot_refs"], constant["foot_targets"], 0.0
         if offsets is not None:  # the feet stand (or will land) where the step adjuster moved them
             foot_refs, foot_targets = foot_refs.copy(), foot_targets.copy()
@@ -118,7 +137,7 @@ class DcmPlanner(LeafSystem):
         if phase.swing_side is not None:
             elapsed = min(max(t - phase.start_s, 0.0), phase.duration_s)
             progress = elapsed / phase.duration_s
-            start, target = self._moved_swing(index, offsets)
+            start, target = self._moved_swing(plan, index, offsets)
             p, v, a, yaw = swing_reference(start, target, phase.duration_s, elapsed, self._swing)
             foot_refs = foot_refs.copy() if offsets is None else foot_refs
             i = 10 * SIDES.index(phase.swing_side)
@@ -138,9 +157,9 @@ class DcmPlanner(LeafSystem):
             "swing_progress": np.array([progress]),
         }
 
-    def _moved_swing(self, index, offsets):
+    def _moved_swing(self, plan, index, offsets):
         """Start and target poses of the swing of contact phase ``index``, moved by ``offsets``."""
-        phase = self._plan.contact_schedule[index]
+        phase = plan.contact_schedule[index]
         start, target = np.array(phase.swing_start.pose), np.array(phase.swing_target.pose)
         if offsets is not None:
             start_k, target_k = self._swing_indices[index]
@@ -155,14 +174,15 @@ class DcmPlanner(LeafSystem):
         offsets = None
         if self._offsets.HasValue(context):
             offsets = self._offsets.Eval(context).reshape(-1, 3)[: len(self._plan.footsteps)]
-        values = self.sample(next_tick, offsets)
+        plan = self.plan_for(self._durations.Eval(context)) if self._durations.HasValue(context) else self._plan
+        values = self.sample(next_tick, offsets, plan)
         swing_xy = discrete_state.get_mutable_vector(self._swing_xy)
         if offsets is not None:
-            self._replan_swing(next_tick - self._start_time_s, offsets, values["foot_refs"], swing_xy)
+            self._replan_swing(plan, next_tick - self._start_time_s, offsets, values["foot_refs"], swing_xy)
         for name, value in values.items():
             discrete_state.get_mutable_vector(self._state_index[name]).SetFromVector(value)
 
-    def _replan_swing(self, t, offsets, foot_refs, swing_xy):
+    def _replan_swing(self, plan, t, offsets, foot_refs, swing_xy):
         """Moves the swing foot horizontally towards its (moving) target without a jump.
 
         Each tick, a quintic from the position, velocity and acceleration of the last tick to the
@@ -170,12 +190,16 @@ class DcmPlanner(LeafSystem):
         (:func:`quintic_to_rest`). With a fixed target this reproduces the nominal smoothstep; a
         moved target bends the path with continuous position, velocity and acceleration. From
         ``2 period`` before the end of the travel on, the target is held.
+
+        A swing hurried in the air (its touchdown moved earlier by step-timing adaptation) would
+        jump to a later point of the nominal height profile, so from then on its height too follows
+        such quintics, to the target height ``HURRIED_SETTLE_S`` before touchdown.
         """
-        index = min(max(bisect.bisect_right(self._phase_starts, t) - 1, 0), len(self._phase_starts) - 1)
-        phase = self._plan.contact_schedule[index]
+        index = plan.contact_phase_index(t)
+        phase = plan.contact_schedule[index]
         if phase.swing_side is None:
             return
-        start, target = self._moved_swing(index, offsets)
+        start, target = self._moved_swing(plan, index, offsets)
         lift, travel_end = self._swing.travel_window(phase.duration_s)
         tau = t - phase.start_s  # local time of the tick computed now
         tau_prev = tau - self._period
@@ -194,4 +218,16 @@ class DcmPlanner(LeafSystem):
             p, v, a = evaluate_quintic(quintic_to_rest(p0, v0, a0, target[:2], travel_end - tau0), tau - tau0)
         i = 10 * SIDES.index(phase.swing_side)
         foot_refs[i : i + 2], foot_refs[i + 3 : i + 5], foot_refs[i + 6 : i + 8] = p, v, a
-        swing_xy.SetFromVector(np.concatenate([p, v, a, target[:2]]))
+        began_with, hurried = (phase.end_s, 0.0) if tau_prev < 0.0 else (previous[11], previous[12])
+        if phase.end_s != began_with:
+            hurried = 1.0
+        if hurried:
+            z0, vz0, az0 = previous[8:11]
+            remaining = phase.duration_s - HURRIED_SETTLE_S - tau_prev
+            if remaining > 2.0 * self._period:
+                z, vz, az = evaluate_quintic(quintic_to_rest([z0], [vz0], [az0], [target[2]], remaining), self._period)
+            else:
+                z, vz, az = [target[2]], [0.0], [0.0]
+            foot_refs[i + 2], foot_refs[i + 5], foot_refs[i + 8] = z[0], vz[0], az[0]
+        vertical = [foot_refs[i + 2], foot_refs[i + 5], foot_refs[i + 8]]
+        swing_xy.SetFromVector(np.concatenate([p, v, a, target[:2], vertical, [began_with, hurried]]))
