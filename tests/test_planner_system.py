@@ -131,3 +131,50 @@ def test_moving_a_footstep_mid_swing_keeps_the_swing_smooth(plan, land_s):
     landing = (times > swing.end_s - land_s + 2e-3) & (times <= swing.end_s)
     np.testing.assert_allclose(p[landing, 1], plan.footsteps[1].position[1] + 0.05, atol=1e-9)
     np.testing.assert_allclose(v[landing, :2], 0.0, atol=1e-9)
+
+
+def test_a_swing_hurried_in_the_air_comes_down_smoothly_and_on_time(plan):
+    """The step adjuster's ``phase_durations`` shorten the swing under way: the contact schedule
+    follows the new timing, and the height leaves the nominal profile without a jump, reaching the
+    ground ``HURRIED_SETTLE_S`` before the new touchdown."""
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from dcm_drake.method.step_adjustment import StepTiming, shortened_durations
+    from dcm_drake.method.walking_plan import retimed
+    from dcm_drake.systems.planner import HURRIED_SETTLE_S
+
+    swing = [p for p in plan.contact_schedule if p.swing_side][1]  # footstep 1, the left foot
+    t_hurry = swing.start_s + 0.25 * swing.duration_s
+    durations = shortened_durations(plan.trajectory.durations, 1, t_hurry, 1.0, StepTiming())
+    fast = retimed(plan, durations)
+    fast_swing = fast.contact_schedule[plan.contact_schedule.index(swing)]
+    assert fast_swing.end_s == pytest.approx(t_hurry + StepTiming().min_remaining_swing_s)
+
+    builder = DiagramBuilder()
+    planner = builder.AddSystem(DcmPlanner(plan))
+    builder.Connect(builder.AddSystem(ConstantVectorSource(np.zeros(3 * len(plan.footsteps)))).get_output_port(),
+                    planner.GetInputPort("footstep_offsets"))
+    timing = builder.AddSystem(ConstantVectorSource(plan.trajectory.durations))
+    builder.Connect(timing.get_output_port(), planner.GetInputPort("phase_durations"))
+    refs = LogVectorOutput(planner.GetOutputPort("foot_refs"), builder, 1e-3)
+    contact = LogVectorOutput(planner.GetOutputPort("contact_state"), builder, 1e-3)
+    simulator = Simulator(builder.Build())
+    simulator.AdvanceTo(t_hurry)
+    timing.get_mutable_source_value(timing.GetMyContextFromRoot(simulator.get_mutable_context())).set_value(durations)
+    simulator.AdvanceTo(fast_swing.end_s + 0.3)
+    times = refs.FindLog(simulator.get_context()).sample_times()
+    left = refs.FindLog(simulator.get_context()).data().T[:, :10]
+    in_contact = contact.FindLog(simulator.get_context()).data().T[:, 0]
+    # the contact schedule of the new timing: the left foot lands at the new touchdown
+    np.testing.assert_array_equal(in_contact[(times > swing.start_s + 2e-3) & (times < fast_swing.end_s - 2e-3)], 0.0)
+    np.testing.assert_array_equal(in_contact[times > fast_swing.end_s + 2e-3], 1.0)
+    z, vz, az = left[:, 2], left[:, 5], left[:, 8]
+    dt = 1e-3
+    assert np.abs(np.diff(z)).max() < 2.0 * np.abs(vz).max() * dt  # no height jump
+    np.testing.assert_allclose(np.diff(z) / dt, 0.5 * (vz[1:] + vz[:-1]), atol=5e-3)  # vz is z's rate
+    assert np.abs(np.diff(az)).max() < 2.0  # m/s^2 per tick (the descent takes 0.12 s)
+    down = times >= fast_swing.end_s - HURRIED_SETTLE_S + 2e-3
+    np.testing.assert_allclose(z[down], plan.footsteps[1].position[2], atol=1e-9)
+    before = times < t_hurry
+    nominal = np.array([DcmPlanner(plan).sample(t)["foot_refs"][2] for t in times[before]])
+    np.testing.assert_allclose(z[before], nominal, atol=1e-12)

@@ -1,0 +1,204 @@
+"""Step-timing adaptation and the reference hand-over (beyond the paper), on the linear model."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from dcm_drake import FootstepLimits, plan_from_footsteps, plan_walk
+from dcm_drake.method.step_adjustment import (
+    StepTiming,
+    adjustment,
+    dcm_error,
+    handover_fade,
+    handover_offset,
+    hurried_plan,
+    modifiable_footsteps,
+    next_step_catches,
+    reachable_adjustment,
+    shortened_durations,
+)
+from dcm_drake.method.tracking import dcm_tracking_law
+from dcm_drake.method.walking_plan import Footstep, retimed
+
+TIMING = StepTiming()
+
+
+@pytest.fixture(scope="module")
+def plan():
+    return plan_walk(6, step_length=0.2)
+
+
+def swing_of(plan, k):
+    """(lift-off, touchdown) of footstep k's swing, from the trajectory's phase times."""
+    starts = plan.trajectory.phase_start_times
+    return starts[2 * k + 2], starts[2 * k + 3]
+
+
+def test_retimed_with_the_same_durations_is_the_same_plan(plan):
+    same = retimed(plan, plan.trajectory.durations)
+    for t in np.linspace(-0.5, plan.duration + 0.5, 97):
+        for a, b in zip(same.trajectory.evaluate(t), plan.trajectory.evaluate(t)):
+            np.testing.assert_allclose(a, b, atol=1e-12)
+    assert same.contact_schedule == plan.contact_schedule
+
+
+def test_a_retimed_plan_obeys_the_dcm_dynamics_and_ends_at_rest(plan):
+    durations = shortened_durations(plan.trajectory.durations, 2, swing_of(plan, 2)[0] + 0.2, 1.0, TIMING)
+    fast = retimed(plan, durations)
+    traj, b = fast.trajectory, fast.b
+    assert traj.duration < plan.duration
+    # (3) by central differences, away from the phase boundaries
+    for t in np.linspace(0.01, traj.duration - 0.01, 211):
+        h = 1e-4  # smaller steps meet the rounding of the 0.05 s double support
+        xi_dot = (traj.dcm(t + h) - traj.dcm(t - h)) / (2 * h)
+        np.testing.assert_allclose(xi_dot, (traj.dcm(t) - traj.vrp(t)) / b, atol=1e-5)
+    # terminal constraint (17): at rest on the final VRP; continuous DCM at every phase boundary
+    np.testing.assert_allclose(traj.dcm(traj.duration), traj.vrp_waypoints[-1], atol=1e-12)
+    for t in traj.phase_start_times[1:-1]:
+        np.testing.assert_allclose(traj.dcm(t - 1e-9), traj.dcm(t + 1e-9), atol=1e-6)
+    # the contact schedule follows the new phase times, footsteps and waypoints unchanged
+    for phase in fast.contact_schedule[1:]:
+        assert phase.start_s in traj.phase_start_times
+    np.testing.assert_array_equal(traj.vrp_waypoints, plan.trajectory.vrp_waypoints)
+
+
+def test_retimed_rejects_bad_durations(plan):
+    durations = plan.trajectory.durations
+    with pytest.raises(ValueError, match="phase durations expected"):
+        retimed(plan, durations[:-1])
+    for bad in (0.0, -0.1, np.nan):
+        changed = durations.copy()
+        changed[5] = bad
+        with pytest.raises(ValueError, match="finite and positive"):
+            retimed(plan, changed)
+    changed = durations.copy()
+    changed[0] += 0.1
+    with pytest.raises(ValueError, match="initial transfer"):
+        retimed(plan, changed)
+
+
+@settings(max_examples=60, deadline=None)
+@given(k=st.integers(0, 4), into=st.floats(-0.15, 0.75), fraction=st.floats(0.0, 1.0))
+def test_shortened_durations_stay_within_the_minima(plan, k, into, fraction):
+    durations = plan.trajectory.durations
+    lift_off, _ = swing_of(plan, k)
+    t = lift_off + into
+    shorter = shortened_durations(durations, k, t, fraction, TIMING)
+    swing = 2 * k + 2
+    changed = np.flatnonzero(shorter != durations)
+    assert set(changed) <= {swing, swing + 1, swing + 2}
+    assert np.all(shorter <= durations + 1e-12)
+    # never below the minima, nor landing sooner than min_remaining_swing_s from now
+    assert shorter[swing] >= min(durations[swing], TIMING.min_single_support_s) - 1e-12
+    assert lift_off + shorter[swing] >= min(lift_off + durations[swing], t + TIMING.min_remaining_swing_s) - 1e-12
+    assert shorter[swing + 1] >= TIMING.min_double_support_s - 1e-12
+    assert shorter[swing + 2] >= TIMING.min_single_support_s - 1e-12
+    if fraction == 0.0:
+        np.testing.assert_array_equal(shorter, durations)
+
+
+def inward_error(plan, k, size):
+    """A DCM error of ``size`` m towards footstep k's stance side."""
+    stance_side = "left" if plan.footsteps[k].side == "right" else "right"
+    return np.array([0.0, size if stance_side == "left" else -size, 0.0])
+
+
+def test_two_footsteps_cancel_the_error_at_the_first_touchdown(plan):
+    """The look-ahead's prediction, checked against plans re-built with the moved footsteps: with
+    footstep k clamped and footstep k+1 moved as :func:`next_step_catches` assumes, the re-planned
+    DCM reference at footstep k's touchdown is the nominal one plus the error (31)."""
+    k = 2
+    footsteps = modifiable_footsteps(plan)
+    lift_off, touchdown = swing_of(plan, k)
+    t = lift_off + 0.3
+    xi_err = inward_error(plan, k, 0.08)
+    zero = np.zeros((len(footsteps), 3))
+    dv_k = reachable_adjustment(plan, footsteps, k, adjustment(footsteps[k], xi_err), zero, FootstepLimits())
+    assert abs(dv_k[1]) < abs(xi_err[1] / footsteps[k].s) - 0.01  # clamped: no crossing
+    rest = xi_err - footsteps[k].s * dv_k
+    influence = plan.trajectory.boundary_maps[0][footsteps[k].phi_ta] @ footsteps[k + 1].weights
+    dv_next = rest / influence
+    moved = list(plan.footsteps)
+    moved[k] = Footstep(moved[k].side, moved[k].position + dv_k, moved[k].yaw)
+    moved[k + 1] = Footstep(moved[k + 1].side, moved[k + 1].position + dv_next, moved[k + 1].yaw)
+    rebuilt = plan_from_footsteps(moved, plan.initial_feet["left"], plan.initial_feet["right"], plan.timing,
+                                  plan.dz_vrp, plan.trajectory.order, limits=None)
+    np.testing.assert_allclose(rebuilt.trajectory.dcm(touchdown) - plan.trajectory.dcm(touchdown), xi_err,
+                               atol=1e-9)
+
+
+def test_an_inward_error_hurries_the_steps_and_a_small_one_does_not(plan):
+    k = 2
+    footsteps = modifiable_footsteps(plan)
+    lift_off, touchdown = swing_of(plan, k)
+    t = lift_off + 0.2
+    zero = np.zeros((len(footsteps), 3))
+    xi_ref = plan.trajectory.dcm(t)
+    limits = FootstepLimits()
+    small = xi_ref + inward_error(plan, k, 0.005)
+    assert next_step_catches(plan, footsteps, k, t, small, zero, limits, TIMING.reach_margin)
+    assert hurried_plan(plan, footsteps, k, t, small, zero, limits, TIMING) is None
+    # an outward error the step itself can take: no hurry either
+    outward = xi_ref - inward_error(plan, k, 0.03)
+    assert hurried_plan(plan, footsteps, k, t, outward, zero, limits, TIMING) is None
+
+    pushed = xi_ref + inward_error(plan, k, 0.07)
+    assert not next_step_catches(plan, footsteps, k, t, pushed, zero, limits, TIMING.reach_margin)
+    fast, fast_footsteps = hurried_plan(plan, footsteps, k, t, pushed, zero, limits, TIMING)
+    durations = fast.trajectory.durations
+    np.testing.assert_allclose(durations, shortened_durations(plan.trajectory.durations, k, t, 1.0, TIMING))
+    assert fast_footsteps[k].touchdown_s == pytest.approx(t + TIMING.min_remaining_swing_s)
+    # hurried, the next footstep has more influence at the first touchdown, so it needs less
+    assert fast_footsteps[k].touchdown_s < touchdown
+    influence = lambda p, f: p.trajectory.boundary_maps[0][f[k].phi_ta] @ f[k + 1].weights  # noqa: E731
+    assert influence(fast, fast_footsteps) > 3 * influence(plan, footsteps)
+    # disabled, or at the last footstep: never
+    off = dataclasses.replace(TIMING, enabled=False)
+    assert hurried_plan(plan, footsteps, k, t, pushed, zero, limits, off) is None
+    last = len(footsteps) - 1
+    assert hurried_plan(plan, footsteps, last, swing_of(plan, last)[0] + 0.2, pushed, zero, limits, TIMING) is None
+
+
+def test_the_hurried_error_is_measured_against_the_hurried_reference(plan):
+    k = 2
+    footsteps = modifiable_footsteps(plan)
+    t = swing_of(plan, k)[0] + 0.2
+    zero = np.zeros((len(footsteps), 3))
+    dcm = plan.trajectory.dcm(t) + inward_error(plan, k, 0.07)
+    fast, fast_footsteps = hurried_plan(plan, footsteps, k, t, dcm, zero, FootstepLimits(), TIMING)
+    np.testing.assert_allclose(dcm_error(fast, fast_footsteps, t, dcm, zero), dcm - fast.trajectory.dcm(t), atol=1e-12)
+
+
+@settings(max_examples=100, deadline=None)
+@given(values=st.lists(st.floats(-1.0, 1.0), min_size=12, max_size=12), k_xi=st.floats(0.5, 10.0),
+       b=st.floats(0.2, 0.4))
+def test_the_handover_keeps_the_commanded_vrp(values, k_xi, b):
+    xi_old, v_old, xi_new, v_new = np.reshape(values, (4, 3))
+    dcm = np.array([0.3, -0.2, 0.9])
+    offset = handover_offset((xi_old, v_old), (xi_new, v_new), k_xi, b)
+    before = dcm_tracking_law(v_old, xi_old, dcm, k_xi, b)
+    after = dcm_tracking_law(v_new + offset, xi_new, dcm, k_xi, b)
+    np.testing.assert_allclose(after, before, atol=1e-12)
+
+
+def test_the_handover_fades_smoothly():
+    duration = 0.05
+    taus = np.linspace(0.0, duration, 501)
+    fade = np.array([handover_fade(tau, duration) for tau in taus])
+    assert fade[0] == 1.0 and handover_fade(duration, duration) == 0.0 and handover_fade(1.0, duration) == 0.0
+    assert np.all(np.diff(fade) <= 0.0)
+    # slope zero at both ends, peak slope of the quintic smoothstep 15 / (8 T)
+    slope = np.diff(fade) / np.diff(taus)
+    assert abs(slope[0]) < 0.05 / duration and abs(slope[-1]) < 0.05 / duration
+    assert np.max(-slope) == pytest.approx(15.0 / 8.0 / duration, rel=1e-3)
+
+
+def test_step_timing_rejects_bad_values():
+    for field, bad in (("min_remaining_swing_s", 0.0), ("min_double_support_s", -1.0),
+                       ("min_single_support_s", np.nan), ("reach_margin", 0.0), ("reach_margin", 1.5),
+                       ("levels", 0), ("levels", 1.5)):
+        with pytest.raises(ValueError, match=field):
+            StepTiming(**{field: bad})
