@@ -93,12 +93,24 @@ def test_an_error_beyond_two_steps_hurries_the_timing():
 
 @pytest.fixture(scope="module")
 def lateral_push():
+    return simulate_with_and_without("walk_push_lateral", lambda scenario, on: setattr(scenario, "step_adjustment", on))
+
+
+def simulate_with_and_without(name, switch):
+    """``{True: result, False: result}`` of scenario ``name`` with ``switch(scenario, on)`` applied."""
     runs = {}
-    for adjust in (True, False):
-        scenario = load_scenario("walk_push_lateral")
-        scenario.step_adjustment = adjust
-        runs[adjust] = simulate(scenario)
+    for on in (True, False):
+        scenario = load_scenario(name)
+        switch(scenario, on)
+        runs[on] = simulate(scenario)
     return runs
+
+
+def pushed_swing(result) -> int:
+    """Index in the contact schedule of the swing under way when the (first) push began."""
+    push, start = result.scenario.pushes[0], result.scenario.walking.start_s
+    return next(i for i, p in enumerate(result.plan.contact_schedule)
+                if p.swing_side and start + p.start_s <= push.start_s < start + p.end_s)
 
 
 def test_the_lateral_push_topples_the_robot_without_step_adjustment_only(lateral_push):
@@ -106,10 +118,8 @@ def test_the_lateral_push_topples_the_robot_without_step_adjustment_only(lateral
     result = lateral_push[True]
     assert not result.fell, result.summary()
     # the footstep that was swinging when pushed (+y) landed further out to the left
-    push = result.scenario.pushes[0]
-    start = result.scenario.walking.start_s
-    swing = next(p for p in result.plan.contact_schedule if p.swing_side and start + p.start_s <= push.start_s < start + p.end_s)
-    sample = int(np.searchsorted(result.times, start + swing.end_s + 0.05))
+    swing = result.plan.contact_schedule[pushed_swing(result)]
+    sample = int(np.searchsorted(result.times, result.scenario.walking.start_s + swing.end_s + 0.05))
     landed = result.sole_positions(swing.swing_side, slice(sample, sample + 1))[0]
     assert landed[1] - swing.swing_target.position[1] > 0.05
     assert result.stance_slip() < 5e-3
@@ -147,12 +157,8 @@ def test_the_commanded_vrp_stays_continuous_through_the_adjustment(lateral_push)
 def inward_push():
     """walk_push_inward (24 N s towards the stance side, early in a left swing), with the paper's
     fixed timing and with step-timing adaptation."""
-    runs = {}
-    for hurry in (True, False):
-        scenario = load_scenario("walk_push_inward")
-        scenario.step_adjuster.timing.enabled = hurry
-        runs[hurry] = simulate(scenario)
-    return runs
+    return simulate_with_and_without("walk_push_inward",
+                                     lambda scenario, on: setattr(scenario.step_adjuster.timing, "enabled", on))
 
 
 def test_a_push_towards_the_stance_side_needs_step_timing_adaptation(inward_push):
@@ -161,9 +167,7 @@ def test_a_push_towards_the_stance_side_needs_step_timing_adaptation(inward_push
     assert not result.fell, result.summary()
     nominal = load_scenario("walk_push_inward").walking
     durations = result.plan.trajectory.durations
-    push = result.scenario.pushes[0]
-    swing = next(i for i, p in enumerate(result.plan.contact_schedule)
-                 if p.swing_side and nominal.start_s + p.start_s <= push.start_s < nominal.start_s + p.end_s)
+    swing = pushed_swing(result)
     phase = swing + 1  # trajectory phases: init-a, init-b, then the contact schedule's after its first
     assert durations[phase] < 0.6 * nominal.single_support_s  # the pushed swing landed early ...
     assert durations[phase + 1] < nominal.double_support_s  # ... and the next swing began soon after

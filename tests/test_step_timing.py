@@ -198,7 +198,7 @@ def test_the_handover_fades_smoothly():
 
 def test_step_timing_rejects_bad_values():
     for field, bad in (("min_remaining_swing_s", 0.0), ("min_double_support_s", -1.0),
-                       ("min_single_support_s", np.nan), ("reach_margin", 0.0), ("reach_margin", 1.5),
-                       ("levels", 0), ("levels", 1.5)):
+                       ("min_single_support_s", np.nan), ("reach_margin", 0.0), ("reach_margin", 1.5)):
         with pytest.raises(ValueError, match=field):
             StepTiming(**{field: bad})
+

@@ -25,8 +25,9 @@ footstep becomes modifiable at touchdown and sees the remaining error.
 Also beyond the paper, step-timing adaptation (:class:`StepTiming`): when even the following
 footstep could not cancel what the clamped one leaves (a push towards the stance side, which the
 swing foot cannot step across), the current swing, the next double support and the next swing are
-shortened, just enough, so that the next footstep lands sooner, while the error has grown less. The
-DCM reference is then planned anew for the new timing (:func:`~dcm_drake.method.walking_plan.retimed`).
+shortened to their minima, so that the next footstep lands sooner, while the error has grown less.
+The DCM reference is then planned anew for the new timing (:func:`~dcm_drake.method.walking_plan.retimed`),
+and :func:`handover_offset` keeps the commanded VRP of (41) from jumping with it.
 """
 
 from __future__ import annotations
@@ -167,9 +168,6 @@ class StepTiming:
             shortened to no less than these.
         reach_margin: the following footstep must be caught within this fraction of the reach
             (the prediction assumes the error persists, while it grows once the VRP saturates).
-        levels: how many evenly spaced shortenings, from none to the minima, are tried (1: if
-            the plan's own timing does not do, straight to the minima; measured best, since the
-            look-ahead is optimistic once the VRP saturates).
     """
 
     enabled: bool = True
@@ -177,7 +175,6 @@ class StepTiming:
     min_double_support_s: float = 0.05
     min_single_support_s: float = 0.3
     reach_margin: float = 0.8
-    levels: int = 1
 
     def __post_init__(self):
         for name in ("min_remaining_swing_s", "min_double_support_s", "min_single_support_s"):
@@ -186,8 +183,6 @@ class StepTiming:
                 raise ValueError(f"StepTiming.{name} must be finite and positive, got {value}")
         if not (0.0 < self.reach_margin <= 1.0):
             raise ValueError(f"StepTiming.reach_margin must be in (0, 1], got {self.reach_margin}")
-        if int(self.levels) != self.levels or self.levels < 1:
-            raise ValueError(f"StepTiming.levels must be an integer >= 1, got {self.levels}")
 
 
 def shortened_durations(durations, k: int, t: float, fraction: float, timing: StepTiming) -> np.ndarray:
@@ -243,9 +238,16 @@ def next_step_catches(plan, footsteps, k, t, dcm, adjustments, limits, margin, s
 
 
 def hurried_plan(plan, footsteps, k, t, dcm, adjustments, limits, timing: StepTiming, shift_following=False):
-    """The least hurried timing (of ``timing.levels`` shortenings) with which footstep ``k + 1``
-    catches what footstep ``k`` cannot (:func:`next_step_catches`), or the most hurried if none
-    does; None if ``plan``'s own timing already does, or cannot be hurried.
+    """``plan`` with footstep ``k``'s swing, the next double support and swing shortened to the
+    minima of ``timing``, if footstep ``k + 1`` could not catch, at ``plan``'s timing, what footstep
+    ``k`` leaves (:func:`next_step_catches`); None if it can, or the timing is at its minima already.
+
+    Straight to the minima, not the least hurried timing that would do: the look-ahead measures the
+    error against each timing's own reference, which a hurried plan has moved on (towards the next
+    footstep), so it can tell that the nominal timing will not do, but not rank the others. Choosing
+    the least hurried of four levels that the look-ahead accepted was measured worse: pushes of
+    20.6-24 N s towards the stance side, 20 % into a swing, fell that hurrying to the minima survives
+    (measured with pelvis and torso weights of 3).
 
     Returns ``(retimed plan, its modifiable footsteps)``.
     """
@@ -254,18 +256,11 @@ def hurried_plan(plan, footsteps, k, t, dcm, adjustments, limits, timing: StepTi
     if next_step_catches(plan, footsteps, k, t, dcm, adjustments, limits, timing.reach_margin, shift_following):
         return None
     durations = plan.trajectory.durations
-    candidate = None
-    for level in range(1, timing.levels + 1):
-        shorter = shortened_durations(durations, k, t, level / timing.levels, timing)
-        if np.allclose(shorter, durations):
-            break  # at the minima already
-        candidate = retimed(plan, shorter)
-        candidate_footsteps = modifiable_footsteps(candidate, shift_following)
-        if next_step_catches(candidate, candidate_footsteps, k, t, dcm, adjustments, limits, timing.reach_margin,
-                             shift_following):
-            break
-    return None if candidate is None else (candidate, candidate_footsteps)
-
+    shorter = shortened_durations(durations, k, t, 1.0, timing)
+    if np.allclose(shorter, durations):
+        return None
+    hurried = retimed(plan, shorter)
+    return hurried, modifiable_footsteps(hurried, shift_following)
 
 
 def handover_offset(old, new, k_xi, b: float) -> np.ndarray:
