@@ -153,8 +153,8 @@ class StepAdjuster(LeafSystem):
                 old = self._references(plan, footsteps, committed, k, dv, blend, t_next)
         if k < n and t < footsteps[k].touchdown_s - self._freeze:
             dcm = self._dcm.Eval(context)
-            dv = self._adjustment(plan, footsteps, k, t, dcm, committed)
-            if self._timing is not None:
+            dv, clamped = self._adjustment(plan, footsteps, k, t, dcm, committed)
+            if self._timing is not None and clamped:  # (unclamped, the step cancels it all itself)
                 hurried = hurried_plan(plan, footsteps, k, t, dcm, committed, self._limits, self._timing,
                                        self._shift_following)
                 if hurried is not None:  # what the fixed timing would give now, to hand over from
@@ -163,7 +163,7 @@ class StepAdjuster(LeafSystem):
                     plan, footsteps = hurried
                     self._plans.setdefault(plan.trajectory.durations.tobytes(), hurried)
                     if t < footsteps[k].touchdown_s - self._freeze:
-                        dv = self._adjustment(plan, footsteps, k, t, dcm, committed)
+                        dv, _ = self._adjustment(plan, footsteps, k, t, dcm, committed)
         if old is not None and self._blend_s > 0.0:  # keep the commanded VRP of (41) where it was
             new = self._references(plan, footsteps, committed, k, dv, NO_BLEND, t_next)
             offset = handover_offset(old[:2], new[:2], self._k_xi, plan.b)
@@ -189,11 +189,12 @@ class StepAdjuster(LeafSystem):
         state.get_mutable_vector(self._durations).SetFromVector(plan.trajectory.durations)
         state.get_mutable_vector(self._blend).SetFromVector(blend)
 
-    def _adjustment(self, plan, footsteps, k, t, dcm, committed) -> np.ndarray:
-        """``dv_adj`` of footstep ``k`` for the measured ``dcm`` (31), (32), clamped to its reach."""
-        xi_err = dcm_error(plan, footsteps, t, dcm, committed)
-        return reachable_adjustment(plan, footsteps, k, adjustment(footsteps[k], xi_err), committed,
-                                    self._limits, self._shift_following)
+    def _adjustment(self, plan, footsteps, k, t, dcm, committed) -> tuple[np.ndarray, bool]:
+        """``dv_adj`` of footstep ``k`` for the measured ``dcm`` (31), (32), clamped to its reach,
+        and whether the clamp changed it."""
+        wanted = adjustment(footsteps[k], dcm_error(plan, footsteps, t, dcm, committed))
+        dv = reachable_adjustment(plan, footsteps, k, wanted, committed, self._limits, self._shift_following)
+        return dv, bool(np.linalg.norm(dv - wanted) > 1e-9)  # (1e-9: the clamp's rounding)
 
     def _hurried(self, plan, k) -> bool:
         """Whether footstep ``k``'s double support and swing (phases 2k+1, 2k+2) were shortened.
