@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from dcm_drake import FootstepLimits, plan_from_footsteps, plan_walk
 from dcm_drake.method.step_adjustment import (
+    StepAdjustment,
     StepTiming,
     adjustment,
     dcm_error,
@@ -202,3 +203,51 @@ def test_step_timing_rejects_bad_values():
         with pytest.raises(ValueError, match=field):
             StepTiming(**{field: bad})
 
+
+
+SOLE_HALF = np.array([0.11, 0.055])  # our model's sole: 0.22 m x 0.11 m
+
+
+def lip_walk(push_y, timing, phase=0.2, k_xi=3.0, dt=1e-3):
+    """The linear model through a walk with a DCM jump ``push_y`` [m] at ``phase`` of the 4th swing
+    (a left one): each tick :class:`StepAdjustment` decides, the VRP follows (41) but stays in
+    the support (the stance sole, or the box around both soles in double support), and the DCM
+    follows (3) exactly for the tick. Returns (largest distance of the DCM outside the support,
+    final DCM, final support); stops once that distance passes 0.5 m (fallen)."""
+    plan = plan_walk(8, step_length=0.2)
+    method = StepAdjustment(plan, freeze_s=0.1, shift_following=True, timing=timing,
+                            blend_s=0.05 if timing else 0.0, k_xi=k_xi)
+    index = {id(step): k for k, step in enumerate(plan.footsteps)}
+    swing = [p for p in plan.contact_schedule if p.swing_side][3]
+    push_tick = round((swing.start_s + phase * swing.duration_s) / dt)
+    state, xi, worst = method.initial_state(), plan.trajectory.dcm(0.0).copy(), 0.0
+    for tick in range(round((plan.duration + 1.0) / dt)):
+        t = tick * dt
+        if tick == push_tick:
+            xi[1] += push_y
+        state = method.update(state, t, xi)
+        out = method.outputs(state, t)
+        followed, _ = method.plan_for(state.durations)
+        offsets = out["footstep_offsets"].reshape(-1, 3)
+        feet = {side: step.position[:2] + (offsets[index[id(step)], :2] if id(step) in index else 0.0)
+                for side, step in followed.feet_at(t).items()}
+        stance = [feet[side] for side in ("left", "right") if followed.contact_phase_at(t).in_contact(side)]
+        low, high = np.min(stance, axis=0) - SOLE_HALF, np.max(stance, axis=0) + SOLE_HALF
+        v = dcm_tracking_law(out["vrp_adj"], out["dcm_adj"], xi, k_xi, plan.b)
+        v[:2] = np.clip(v[:2], low, high)
+        xi = v + (xi - v) * np.exp(dt / plan.b)
+        worst = max(worst, float(np.linalg.norm(np.maximum(np.maximum(low - xi[:2], xi[:2] - high), 0.0))))
+        if worst > 0.5:
+            break
+    return worst, xi, (low, high)
+
+
+@pytest.mark.parametrize("push", [0.07, 0.09])
+def test_on_the_linear_model_hurried_steps_catch_an_inward_push_that_fixed_timing_cannot(push):
+    """A DCM jump towards the stance side, 20 % into a left swing (the stance foot on the right):
+    with the paper's fixed timing the DCM runs off the feet; hurried, the walk ends at rest."""
+    worst, _, _ = lip_walk(-push, None)
+    assert worst > 0.5
+    worst, xi, (low, high) = lip_walk(-push, StepTiming())
+    assert worst < 0.5
+    assert np.all(xi[:2] > low) and np.all(xi[:2] < high)  # at rest over the final feet

@@ -279,3 +279,148 @@ def handover_fade(tau: float, duration: float) -> float:
         return 0.0
     s = max(tau, 0.0) / duration
     return 1.0 - s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+
+
+NO_HANDOVER = np.r_[-np.inf, np.zeros(3)]  # hand-over state: (start time, VRP offset)
+
+
+@dataclasses.dataclass(frozen=True)
+class AdjusterState:
+    """What step adjustment carries from one tick to the next.
+
+    Attributes:
+        committed: (n_steps, 3) adjustments of the landed footsteps (frozen where they landed).
+        dv: (3,) the current adjustment ``dv_adj`` of footstep ``k``.
+        k: the footstep now modifiable (``n_steps``: none left).
+        durations: the phase durations of the plan followed (the nominal ones, or hurried).
+        handover: ``(start time, VRP offset (3))`` of the last hand-over (:func:`handover_offset`).
+    """
+
+    committed: np.ndarray
+    dv: np.ndarray
+    k: int
+    durations: np.ndarray
+    handover: np.ndarray
+
+
+class StepAdjustment:
+    """Step adjustment tick by tick: (31)-(35) with the reach limits, N-step recovery, step-timing
+    adaptation and the hand-over (beyond the paper). Pure numpy: the ``StepAdjuster`` LeafSystem
+    keeps an :class:`AdjusterState` in its context and calls :meth:`update` and :meth:`outputs`.
+
+    Args:
+        plan: the nominal plan; limits: the reach (:class:`FootstepLimits`).
+        freeze_s: the adjustment is held this long before each touchdown.
+        shift_following: see :func:`modifiable_footsteps`.
+        timing: :class:`StepTiming`, or None for the paper's fixed timing.
+        blend_s: the hand-over time (0: none; see :func:`handover_offset`).
+        k_xi: the gain of the tracking law (41) the references feed (needed for a hand-over).
+    """
+
+    def __init__(self, plan: WalkingPlan, limits: FootstepLimits | None = None, freeze_s: float = 0.1,
+                 shift_following: bool = False, timing: StepTiming | None = None, blend_s: float = 0.0,
+                 k_xi=None):
+        from dcm_drake.method.tracking import check_gain
+
+        if not (np.isfinite(freeze_s) and freeze_s >= 0.0):
+            raise ValueError(f"freeze_s must be finite and >= 0, got {freeze_s}")
+        if not (np.isfinite(blend_s) and blend_s >= 0.0):
+            raise ValueError(f"blend_s must be finite and >= 0, got {blend_s}")
+        if blend_s > 0.0 and k_xi is None:
+            raise ValueError("a hand-over (blend_s > 0) needs k_xi, the gain of the DCM tracking law (41)")
+        self.nominal, self.limits = plan, limits or FootstepLimits()
+        self.freeze_s, self.blend_s, self.timing = float(freeze_s), float(blend_s), timing
+        self.shift_following = bool(shift_following)
+        self.k_xi = None if k_xi is None else check_gain(k_xi)
+        self.footsteps = modifiable_footsteps(plan, self.shift_following)
+        # Plans by phase durations (a cache: each is a function of the durations in the state).
+        self._plans = {plan.trajectory.durations.tobytes(): (plan, self.footsteps)}
+
+    def initial_state(self) -> AdjusterState:
+        n = len(self.footsteps)
+        return AdjusterState(np.zeros((n, 3)), np.zeros(3), 0, self.nominal.trajectory.durations, NO_HANDOVER)
+
+    def plan_for(self, durations) -> tuple[WalkingPlan, list]:
+        """The plan (and its modifiable footsteps) with these phase durations."""
+        key = np.asarray(durations, dtype=float).tobytes()
+        if key not in self._plans:
+            plan = retimed(self.nominal, durations)
+            self._plans[key] = (plan, modifiable_footsteps(plan, self.shift_following))
+        return self._plans[key]
+
+    def update(self, state: AdjusterState, t: float, dcm, t_out: float | None = None) -> AdjusterState:
+        """The decision at plan time ``t`` for the DCM ``dcm`` measured then. ``t_out`` (default
+        ``t``): when its references are first used (the ``StepAdjuster`` stores the next tick's);
+        a hand-over starts there."""
+        t_out = t if t_out is None else t_out
+        n = len(self.footsteps)
+        committed, dv, k, handover = state.committed.copy(), state.dv.copy(), state.k, state.handover
+        plan, footsteps = self.plan_for(state.durations)
+        old = None  # the references the last decision gives, if this tick changes the decision
+        if k < n and t >= footsteps[k].touchdown_s:  # landed: freeze it, the next is modifiable
+            committed[k] += dv
+            k, dv = k + 1, np.zeros(3)
+            if k < n and self._hurried(plan, k):  # it moves the DCM reference much: hand over
+                old = self._references(plan, footsteps, committed, k, dv, handover, t_out)
+        if k < n and t < footsteps[k].touchdown_s - self.freeze_s:
+            dv, clamped = self._adjustment(plan, footsteps, k, t, dcm, committed)
+            if self.timing is not None and clamped:  # (unclamped, the step cancels it all itself)
+                hurried = hurried_plan(plan, footsteps, k, t, dcm, committed, self.limits, self.timing,
+                                       self.shift_following)
+                if hurried is not None:  # what the fixed timing would give now, to hand over from
+                    if old is None:
+                        old = self._references(plan, footsteps, committed, k, dv, handover, t_out)
+                    plan, footsteps = hurried
+                    self._plans.setdefault(plan.trajectory.durations.tobytes(), hurried)
+                    if t < footsteps[k].touchdown_s - self.freeze_s:
+                        dv, _ = self._adjustment(plan, footsteps, k, t, dcm, committed)
+        if old is not None and self.blend_s > 0.0:  # keep the commanded VRP of (41) where it was
+            new = self._references(plan, footsteps, committed, k, dv, NO_HANDOVER, t_out)
+            left = handover_fade(t_out - handover[0], self.blend_s) * handover[1:]
+            handover = np.r_[t_out, handover_offset(old[:2], new[:2], self.k_xi, plan.b) + left]
+        return AdjusterState(committed, dv, k, plan.trajectory.durations, handover)
+
+    def outputs(self, state: AdjusterState, t: float) -> dict:
+        """The references adapted to ``state``'s adjustments (33) at plan time ``t``, ``d_phi`` (35)
+        and the footstep offsets, as the ``StepAdjuster`` ports name them."""
+        plan, footsteps = self.plan_for(state.durations)
+        n, k = len(footsteps), state.k
+        dcm, vrp, dcm_dot = self._references(plan, footsteps, state.committed, k, state.dv, state.handover, t)
+        adjustments = state.committed.copy()
+        if k < n:
+            adjustments[k] += state.dv
+        delta = adaptation(plan.trajectory, footsteps[k], t) if k < n else 0.0
+        return {
+            "dcm_adj": dcm,
+            "vrp_adj": vrp,
+            "dcm_adj_dot": dcm_dot,
+            "d_phi": (delta * np.diag([1.0, 1.0, 0.0])).ravel(),
+            "footstep_offsets": footstep_positions_offsets(adjustments, self.shift_following).ravel(),
+        }
+
+    def _adjustment(self, plan, footsteps, k, t, dcm, committed) -> tuple[np.ndarray, bool]:
+        """``dv_adj`` of footstep ``k`` for the measured ``dcm`` (31), (32), clamped to its reach,
+        and whether the clamp changed it."""
+        wanted = adjustment(footsteps[k], dcm_error(plan, footsteps, t, dcm, committed))
+        dv = reachable_adjustment(plan, footsteps, k, wanted, committed, self.limits, self.shift_following)
+        return dv, bool(np.linalg.norm(dv - wanted) > 1e-9)  # (1e-9: the clamp's rounding)
+
+    def _hurried(self, plan, k) -> bool:
+        """Whether footstep ``k``'s double support and swing (phases 2k+1, 2k+2) were shortened.
+
+        When a footstep becomes modifiable at the touchdown before it, its influence on the DCM
+        reference then is ``exp(-(T_ds + T_ss) / b)`` of its adjustment: 4 % at our nominal
+        timing (the paper's smooth hand-over), ~30 % when hurried."""
+        phases = slice(2 * k + 1, 2 * k + 3)
+        return bool(np.any(plan.trajectory.durations[phases] < self.nominal.trajectory.durations[phases]))
+
+    def _references(self, plan, footsteps, committed, k, dv, handover, t):
+        """``(dcm, vrp, dcm_dot)`` adapted to the adjustments (33) at plan time ``t``, the VRP plus
+        what is left of a hand-over."""
+        adjustments = committed.copy()
+        if k < len(footsteps):
+            adjustments[k] += dv
+        vrp, dcm, dcm_dot = references(plan.trajectory, t, waypoint_offsets(footsteps, adjustments))
+        if t - handover[0] < self.blend_s:
+            vrp = vrp + handover_fade(t - handover[0], self.blend_s) * handover[1:]
+        return dcm, vrp, dcm_dot
