@@ -60,9 +60,8 @@ def main():
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--png", default="push_envelope.png")
     parser.add_argument("--check", type=float, nargs="*", default=[0.5, 0.75, 0.9],
-                        help="after the bisection, also try these fractions of each result: survival "
-                             "need not be monotonic in the impulse, so a result is only 'verified' "
-                             "if these smaller pushes are survived too")
+                        help="after the bisection, also try these fractions of each result (survival "
+                             "need not be monotonic in the impulse); the smallest that fell is printed")
     args = parser.parse_args()
     angles = [math.radians(a) for a in args.angles] if args.angles else [2 * math.pi * k / args.directions for k in range(args.directions)]
     scenario = load_scenario("walk_push_lateral")

@@ -193,7 +193,7 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
                          freeze_s=max(0.1, scenario.walking.swing_land_s),  # the foot cannot follow later
                          shift_following=scenario.step_adjuster.shift_following,
                          blend_s=scenario.step_adjuster.blend_s, k_xi=scenario.controller.k_xi,
-                         timing=scenario.step_adjuster.timing if scenario.step_adjuster.timing.enabled else None),
+                         timing=scenario.step_adjuster.timing),  # (timing.enabled: false turns it off)
         )
         builder.Connect(estimator.GetOutputPort("dcm"), adjuster.GetInputPort("dcm"))
         for name in ("footstep_offsets", "phase_durations"):

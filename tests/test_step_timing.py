@@ -12,6 +12,7 @@ from dcm_drake.method.step_adjustment import (
     StepAdjustment,
     StepTiming,
     adjustment,
+    clamped_adjustment,
     dcm_error,
     handover_fade,
     handover_offset,
@@ -131,6 +132,18 @@ def test_two_footsteps_cancel_the_error_at_the_first_touchdown(plan):
                                atol=1e-9)
 
 
+def catches(plan, footsteps, k, t, dcm, adjustments, limits, margin):
+    """:func:`next_step_catches` for the measured ``dcm``, as the adjuster asks it."""
+    xi_err, dv = clamped_adjustment(plan, footsteps, k, t, dcm, adjustments, limits)
+    return next_step_catches(plan, footsteps, k, xi_err, dv, adjustments, limits, margin)
+
+
+def hurry(plan, footsteps, k, t, dcm, adjustments, limits, timing):
+    """:func:`hurried_plan` for the measured ``dcm``, as the adjuster asks it."""
+    xi_err, dv = clamped_adjustment(plan, footsteps, k, t, dcm, adjustments, limits)
+    return hurried_plan(plan, footsteps, k, t, xi_err, dv, adjustments, limits, timing)
+
+
 def test_an_inward_error_hurries_the_steps_and_a_small_one_does_not(plan):
     k = 2
     footsteps = modifiable_footsteps(plan)
@@ -140,15 +153,15 @@ def test_an_inward_error_hurries_the_steps_and_a_small_one_does_not(plan):
     xi_ref = plan.trajectory.dcm(t)
     limits = FootstepLimits()
     small = xi_ref + inward_error(plan, k, 0.005)
-    assert next_step_catches(plan, footsteps, k, t, small, zero, limits, TIMING.reach_margin)
-    assert hurried_plan(plan, footsteps, k, t, small, zero, limits, TIMING) is None
+    assert catches(plan, footsteps, k, t, small, zero, limits, TIMING.reach_margin)
+    assert hurry(plan, footsteps, k, t, small, zero, limits, TIMING) is None
     # an outward error the step itself can take: no hurry either
     outward = xi_ref - inward_error(plan, k, 0.03)
-    assert hurried_plan(plan, footsteps, k, t, outward, zero, limits, TIMING) is None
+    assert hurry(plan, footsteps, k, t, outward, zero, limits, TIMING) is None
 
     pushed = xi_ref + inward_error(plan, k, 0.07)
-    assert not next_step_catches(plan, footsteps, k, t, pushed, zero, limits, TIMING.reach_margin)
-    fast, fast_footsteps = hurried_plan(plan, footsteps, k, t, pushed, zero, limits, TIMING)
+    assert not catches(plan, footsteps, k, t, pushed, zero, limits, TIMING.reach_margin)
+    fast, fast_footsteps = hurry(plan, footsteps, k, t, pushed, zero, limits, TIMING)
     durations = fast.trajectory.durations
     np.testing.assert_allclose(durations, shortened_durations(plan.trajectory.durations, k, t, 1.0, TIMING))
     assert fast_footsteps[k].touchdown_s == pytest.approx(t + TIMING.min_remaining_swing_s)
@@ -158,9 +171,9 @@ def test_an_inward_error_hurries_the_steps_and_a_small_one_does_not(plan):
     assert influence(fast, fast_footsteps) > 3 * influence(plan, footsteps)
     # disabled, or at the last footstep: never
     off = dataclasses.replace(TIMING, enabled=False)
-    assert hurried_plan(plan, footsteps, k, t, pushed, zero, limits, off) is None
+    assert hurry(plan, footsteps, k, t, pushed, zero, limits, off) is None
     last = len(footsteps) - 1
-    assert hurried_plan(plan, footsteps, last, swing_of(plan, last)[0] + 0.2, pushed, zero, limits, TIMING) is None
+    assert hurry(plan, footsteps, last, swing_of(plan, last)[0] + 0.2, pushed, zero, limits, TIMING) is None
 
 
 def test_the_hurried_error_is_measured_against_the_hurried_reference(plan):
@@ -169,7 +182,7 @@ def test_the_hurried_error_is_measured_against_the_hurried_reference(plan):
     t = swing_of(plan, k)[0] + 0.2
     zero = np.zeros((len(footsteps), 3))
     dcm = plan.trajectory.dcm(t) + inward_error(plan, k, 0.07)
-    fast, fast_footsteps = hurried_plan(plan, footsteps, k, t, dcm, zero, FootstepLimits(), TIMING)
+    fast, fast_footsteps = hurry(plan, footsteps, k, t, dcm, zero, FootstepLimits(), TIMING)
     np.testing.assert_allclose(dcm_error(fast, fast_footsteps, t, dcm, zero), dcm - fast.trajectory.dcm(t), atol=1e-12)
 
 

@@ -36,7 +36,7 @@ import dataclasses
 
 import numpy as np
 
-from dcm_drake.method.walking_plan import Footstep, FootstepLimits, WalkingPlan, retimed
+from dcm_drake.method.walking_plan import Footstep, FootstepLimits, WalkingPlan
 
 HORIZONTAL = np.array([1.0, 1.0, 0.0])
 
@@ -207,10 +207,19 @@ def dcm_error(plan, footsteps, t, dcm, adjustments) -> np.ndarray:
     return np.asarray(dcm, dtype=float) - xi_ref
 
 
-def next_step_catches(plan, footsteps, k, t, dcm, adjustments, limits, margin, shift_following=False) -> bool:
-    """Whether footstep ``k + 1`` can cancel what footstep ``k``, clamped to its reach, leaves of
-    the DCM error of the measured ``dcm`` at plan time ``t`` (beyond the paper: a two-step
-    look-ahead of (32)).
+def clamped_adjustment(plan, footsteps, k, t, dcm, adjustments, limits, shift_following=False):
+    """``(xi_err, dv)``: the DCM error (31) of the measured ``dcm`` at plan time ``t`` and footstep
+    ``k``'s adjustment (32) for it, clamped to its reach (``adjustments``: those already made)."""
+    xi_err = dcm_error(plan, footsteps, t, dcm, adjustments)
+    dv = reachable_adjustment(plan, footsteps, k, adjustment(footsteps[k], xi_err), adjustments, limits,
+                              shift_following)
+    return xi_err, dv
+
+
+def next_step_catches(plan, footsteps, k, xi_err, dv, adjustments, limits, margin, shift_following=False) -> bool:
+    """Whether footstep ``k + 1`` can cancel what footstep ``k``, moved by ``dv`` (clamped to its
+    reach), leaves of the DCM error ``xi_err`` (see :func:`clamped_adjustment`; beyond the paper: a
+    two-step look-ahead of (32)).
 
     Footstep ``k`` moved by ``dv_k`` (reachable) cancels ``s_k dv_k`` of the error at its touchdown;
     the rest, left to grow as the reference does, is cancelled at the same instant by footstep
@@ -218,8 +227,7 @@ def next_step_catches(plan, footsteps, k, t, dcm, adjustments, limits, margin, s
     influence on the DCM at footstep ``k``'s touchdown. Caught if that lands within ``margin`` of
     the reach around footstep ``k`` where it lands.
     """
-    footstep, xi_err = footsteps[k], dcm_error(plan, footsteps, t, dcm, adjustments)
-    dv = reachable_adjustment(plan, footsteps, k, adjustment(footstep, xi_err), adjustments, limits, shift_following)
+    footstep = footsteps[k]
     rest = HORIZONTAL * np.asarray(xi_err, dtype=float) - footstep.s * dv
     if np.linalg.norm(rest) < 1e-4:
         return True
@@ -237,10 +245,11 @@ def next_step_catches(plan, footsteps, k, t, dcm, adjustments, limits, margin, s
     return bool(np.linalg.norm(caught - wanted) < 1e-3)
 
 
-def hurried_plan(plan, footsteps, k, t, dcm, adjustments, limits, timing: StepTiming, shift_following=False):
+def hurried_plan(plan, footsteps, k, t, xi_err, dv, adjustments, limits, timing: StepTiming, shift_following=False):
     """``plan`` with footstep ``k``'s swing, the next double support and swing shortened to the
     minima of ``timing``, if footstep ``k + 1`` could not catch, at ``plan``'s timing, what footstep
-    ``k`` leaves (:func:`next_step_catches`); None if it can, or the timing is at its minima already.
+    ``k`` moved by ``dv`` leaves of ``xi_err`` at plan time ``t`` (:func:`next_step_catches`); None if
+    it can, or the timing is at its minima already.
 
     Straight to the minima, not the least hurried timing that would do: the look-ahead measures the
     error against each timing's own reference, which a hurried plan has moved on (towards the next
@@ -253,13 +262,13 @@ def hurried_plan(plan, footsteps, k, t, dcm, adjustments, limits, timing: StepTi
     """
     if not timing.enabled or k + 1 >= len(footsteps):
         return None
-    if next_step_catches(plan, footsteps, k, t, dcm, adjustments, limits, timing.reach_margin, shift_following):
+    if next_step_catches(plan, footsteps, k, xi_err, dv, adjustments, limits, timing.reach_margin, shift_following):
         return None
     durations = plan.trajectory.durations
     shorter = shortened_durations(durations, k, t, 1.0, timing)
     if np.allclose(shorter, durations):
         return None
-    hurried = retimed(plan, shorter)
+    hurried = plan.retimed(shorter)
     return hurried, modifiable_footsteps(hurried, shift_following)
 
 
@@ -333,8 +342,8 @@ class StepAdjustment:
         self.shift_following = bool(shift_following)
         self.k_xi = None if k_xi is None else check_gain(k_xi)
         self.footsteps = modifiable_footsteps(plan, self.shift_following)
-        # Plans by phase durations (a cache: each is a function of the durations in the state).
-        self._plans = {plan.trajectory.durations.tobytes(): (plan, self.footsteps)}
+        # Modifiable footsteps by phase durations (a cache: each is a function of the durations).
+        self._footsteps = {plan.trajectory.durations.tobytes(): self.footsteps}
 
     def initial_state(self) -> AdjusterState:
         n = len(self.footsteps)
@@ -342,11 +351,11 @@ class StepAdjustment:
 
     def plan_for(self, durations) -> tuple[WalkingPlan, list]:
         """The plan (and its modifiable footsteps) with these phase durations."""
-        key = np.asarray(durations, dtype=float).tobytes()
-        if key not in self._plans:
-            plan = retimed(self.nominal, durations)
-            self._plans[key] = (plan, modifiable_footsteps(plan, self.shift_following))
-        return self._plans[key]
+        plan = self.nominal.retimed(durations)
+        key = plan.trajectory.durations.tobytes()
+        if key not in self._footsteps:
+            self._footsteps[key] = modifiable_footsteps(plan, self.shift_following)
+        return plan, self._footsteps[key]
 
     def update(self, state: AdjusterState, t: float, dcm, t_out: float | None = None) -> AdjusterState:
         """The decision at plan time ``t`` for the DCM ``dcm`` measured then. ``t_out`` (default
@@ -363,17 +372,17 @@ class StepAdjustment:
             if k < n and self._hurried(plan, k):  # it moves the DCM reference much: hand over
                 old = self._references(plan, footsteps, committed, k, dv, handover, t_out)
         if k < n and t < footsteps[k].touchdown_s - self.freeze_s:
-            dv, clamped = self._adjustment(plan, footsteps, k, t, dcm, committed)
+            xi_err, dv, clamped = self._adjustment(plan, footsteps, k, t, dcm, committed)
             if self.timing is not None and clamped:  # (unclamped, the step cancels it all itself)
-                hurried = hurried_plan(plan, footsteps, k, t, dcm, committed, self.limits, self.timing,
+                hurried = hurried_plan(plan, footsteps, k, t, xi_err, dv, committed, self.limits, self.timing,
                                        self.shift_following)
                 if hurried is not None:  # what the fixed timing would give now, to hand over from
                     if old is None:
                         old = self._references(plan, footsteps, committed, k, dv, handover, t_out)
                     plan, footsteps = hurried
-                    self._plans.setdefault(plan.trajectory.durations.tobytes(), hurried)
+                    self._footsteps.setdefault(plan.trajectory.durations.tobytes(), footsteps)
                     if t < footsteps[k].touchdown_s - self.freeze_s:
-                        dv, _ = self._adjustment(plan, footsteps, k, t, dcm, committed)
+                        _, dv, _ = self._adjustment(plan, footsteps, k, t, dcm, committed)
         if old is not None and self.blend_s > 0.0:  # keep the commanded VRP of (41) where it was
             new = self._references(plan, footsteps, committed, k, dv, NO_HANDOVER, t_out)
             left = handover_fade(t_out - handover[0], self.blend_s) * handover[1:]
@@ -386,9 +395,7 @@ class StepAdjustment:
         plan, footsteps = self.plan_for(state.durations)
         n, k = len(footsteps), state.k
         dcm, vrp, dcm_dot = self._references(plan, footsteps, state.committed, k, state.dv, state.handover, t)
-        adjustments = state.committed.copy()
-        if k < n:
-            adjustments[k] += state.dv
+        adjustments = _all_adjustments(state.committed, k, state.dv)
         delta = adaptation(plan.trajectory, footsteps[k], t) if k < n else 0.0
         return {
             "dcm_adj": dcm,
@@ -398,12 +405,11 @@ class StepAdjustment:
             "footstep_offsets": footstep_positions_offsets(adjustments, self.shift_following).ravel(),
         }
 
-    def _adjustment(self, plan, footsteps, k, t, dcm, committed) -> tuple[np.ndarray, bool]:
-        """``dv_adj`` of footstep ``k`` for the measured ``dcm`` (31), (32), clamped to its reach,
-        and whether the clamp changed it."""
-        wanted = adjustment(footsteps[k], dcm_error(plan, footsteps, t, dcm, committed))
-        dv = reachable_adjustment(plan, footsteps, k, wanted, committed, self.limits, self.shift_following)
-        return dv, bool(np.linalg.norm(dv - wanted) > 1e-9)  # (1e-9: the clamp's rounding)
+    def _adjustment(self, plan, footsteps, k, t, dcm, committed) -> tuple[np.ndarray, np.ndarray, bool]:
+        """``(xi_err, dv, clamped)``: :func:`clamped_adjustment` and whether the clamp changed it."""
+        xi_err, dv = clamped_adjustment(plan, footsteps, k, t, dcm, committed, self.limits, self.shift_following)
+        clamped = np.linalg.norm(dv - adjustment(footsteps[k], xi_err)) > 1e-9  # (1e-9: the clamp's rounding)
+        return xi_err, dv, bool(clamped)
 
     def _hurried(self, plan, k) -> bool:
         """Whether footstep ``k``'s double support and swing (phases 2k+1, 2k+2) were shortened.
@@ -417,10 +423,16 @@ class StepAdjustment:
     def _references(self, plan, footsteps, committed, k, dv, handover, t):
         """``(dcm, vrp, dcm_dot)`` adapted to the adjustments (33) at plan time ``t``, the VRP plus
         what is left of a hand-over."""
-        adjustments = committed.copy()
-        if k < len(footsteps):
-            adjustments[k] += dv
+        adjustments = _all_adjustments(committed, k, dv)
         vrp, dcm, dcm_dot = references(plan.trajectory, t, waypoint_offsets(footsteps, adjustments))
         if t - handover[0] < self.blend_s:
             vrp = vrp + handover_fade(t - handover[0], self.blend_s) * handover[1:]
         return dcm, vrp, dcm_dot
+
+
+def _all_adjustments(committed, k, dv) -> np.ndarray:
+    """(n_steps, 3): the committed adjustments plus ``dv`` on footstep ``k`` (if one is modifiable)."""
+    adjustments = np.array(committed, dtype=float)
+    if k < len(adjustments):
+        adjustments[k] += dv
+    return adjustments

@@ -68,12 +68,10 @@ class SwingParams:
         return start, end
 
     def __post_init__(self):
-        if not (math.isfinite(self.apex_height_m) and self.apex_height_m >= 0.0):
-            raise ValueError(f"SwingParams.apex_height_m must be finite and >= 0, got {self.apex_height_m}")
-        if not (math.isfinite(self.lift_s) and self.lift_s >= 0.0):
-            raise ValueError(f"SwingParams.lift_s must be finite and >= 0, got {self.lift_s}")
-        if not (math.isfinite(self.land_s) and self.land_s >= 0.0):
-            raise ValueError(f"SwingParams.land_s must be finite and >= 0, got {self.land_s}")
+        for name in ("apex_height_m", "lift_s", "land_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"SwingParams.{name} must be finite and >= 0, got {value}")
 
 
 def swing_reference(start, target, duration: float, t: float, params: SwingParams):

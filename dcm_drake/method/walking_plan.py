@@ -234,6 +234,21 @@ class WalkingPlan:
         index = bisect.bisect_right(self._phase_starts, float(t)) - 1
         return min(max(index, 0), len(self.contact_schedule) - 1)
 
+    def retimed(self, durations) -> "WalkingPlan":
+        """:func:`retimed` ``(self, durations)``, each timing built once for a plan and all its
+        retimings (the step adjuster and the planner follow the same ones); ``self`` for its own."""
+        key = np.asarray(durations, dtype=float).tobytes()
+        if key not in self._retimings:
+            plan = retimed(self, durations)
+            plan.__dict__["_retimings"] = self._retimings  # the family's one cache
+            self._retimings[key] = plan
+        return self._retimings[key]
+
+    @functools.cached_property
+    def _retimings(self) -> dict:
+        """Retimed plans by their phase durations (a cache: each is a function of its key)."""
+        return {self.trajectory.durations.tobytes(): self}
+
     @functools.cached_property
     def _phase_starts(self) -> list:
         return [phase.start_s for phase in self.contact_schedule]
@@ -289,8 +304,7 @@ def plan_from_footsteps(
         if footsteps[index].side == footsteps[index - 1].side:
             raise ValueError(f"footstep {index}: sides must alternate, two '{footsteps[index].side}' steps in a row")
     initial_feet = {"left": initial_left, "right": initial_right}
-    # Sides alternate, so the stance foot of step k is step k-1 (the first: the other initial foot).
-    stances = (initial_feet[_other(footsteps[0].side)], *footsteps[:-1])
+    stances = _stances(footsteps, initial_feet)
     if limits is not None:
         limits.check_all(footsteps, stances)
 
@@ -308,6 +322,12 @@ def plan_from_footsteps(
     trajectory = DcmTrajectory.from_checked(waypoints, kind_durations[kinds], poly, dcm_phase_start, kinds)
     schedule = _contact_schedule(trajectory.phase_start_times.tolist(), footsteps, stances, initial_feet)
     return WalkingPlan(trajectory, footsteps, initial_feet, final_feet, schedule, timing, dz_vrp)
+
+
+def _stances(footsteps, initial_feet) -> tuple:
+    """The stance foot of each footstep's swing: sides alternate, so that of step k is step k-1
+    (the first: the other initial foot)."""
+    return (initial_feet[_other(footsteps[0].side)], *footsteps[:-1])
 
 
 def _phase_kinds(n_steps: int) -> np.ndarray:
@@ -437,6 +457,6 @@ def retimed(plan: WalkingPlan, durations) -> WalkingPlan:
         raise ValueError("retimed: the initial transfer (phases 0, 1) cannot be retimed (D2 fixed w2 for it)")
     trajectory = DcmTrajectory(plan.trajectory.vrp_waypoints, durations, plan.b, plan.trajectory.order)
     footsteps = plan.footsteps
-    stances = (plan.initial_feet[_other(footsteps[0].side)], *footsteps[:-1])
-    schedule = _contact_schedule(trajectory.phase_start_times.tolist(), footsteps, stances, plan.initial_feet)
+    schedule = _contact_schedule(trajectory.phase_start_times.tolist(), footsteps,
+                                 _stances(footsteps, plan.initial_feet), plan.initial_feet)
     return dataclasses.replace(plan, trajectory=trajectory, contact_schedule=schedule)

@@ -127,9 +127,9 @@ class StepAdjusterConfig:
         timing: step-timing adaptation (:class:`StepTiming`): hurry the next steps when the next
             footstep could not catch what a clamped one leaves; ``enabled: false`` keeps the
             paper's fixed timing.
-        blend_s: when the adapted references jump (a new timing, the next footstep becoming
-            modifiable), the commanded VRP is kept where it was and brought to the new one's in
-            this long [s]; 0: it jumps, as in the paper.
+        blend_s: when the adapted references jump (at a new timing, and at the touchdown before a
+            hurried footstep), the commanded VRP is kept where it was and brought to the new one's
+            in this long [s]; 0: it jumps.
     """
 
     shift_following: bool = True

@@ -8,7 +8,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from dcm_drake.method.swing import SwingParams, evaluate_quintic, quintic_to_rest, swing_reference
-from dcm_drake.method.walking_plan import SIDES, WalkingPlan, retimed
+from dcm_drake.method.walking_plan import SIDES, WalkingPlan
 
 # Output ports, each backed by its own discrete-state group: name -> size.
 OUTPUT_SIZES = {
@@ -76,7 +76,6 @@ class DcmPlanner(LeafSystem):
         self._offsets = self.DeclareVectorInputPort("footstep_offsets", 3 * max(n, 1))
         # Optional: the phase durations of a retimed plan (the step adjuster's step-timing adaptation).
         self._durations = self.DeclareVectorInputPort("phase_durations", plan.trajectory.n_phases)
-        self._retimed = {plan.trajectory.durations.tobytes(): plan}  # cache: plan by its durations
         self._state_index = {}
         for name, value in self.sample(0.0).items():
             self._state_index[name] = self.DeclareDiscreteState(BasicVector(value))
@@ -85,7 +84,7 @@ class DcmPlanner(LeafSystem):
         # target then: the swing is replanned from them whenever the target moves (see _update);
         # then its height, vertical velocity and acceleration, the touchdown time the swing began
         # with, and 1 once it was hurried (retimed) in the air.
-        self._swing_xy = self.DeclareDiscreteState(np.zeros(13))
+        self._swing_state = self.DeclareDiscreteState(np.zeros(13))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
     @property
@@ -105,20 +104,11 @@ class DcmPlanner(LeafSystem):
             "foot_refs": refs,
         }
 
-    def plan_for(self, durations=None) -> WalkingPlan:
-        """The plan with these phase durations (None: the nominal plan)."""
-        if durations is None:
-            return self._plan
-        key = np.asarray(durations, dtype=float).tobytes()
-        if key not in self._retimed:
-            self._retimed[key] = retimed(self._plan, durations)
-        return self._retimed[key]
-
     def sample(self, time: float, offsets=None, plan: WalkingPlan | None = None) -> dict:
         """Every output at simulation ``time``, as a dict of arrays, with the footsteps moved by
-        ``offsets`` ((n_steps, 3), default none), following ``plan`` (a :func:`retimed` version of
-        the nominal plan; default the nominal plan). Without moving footsteps this is exactly what
-        the update stores; with them, the update replans the swing foot's path smoothly."""
+        ``offsets`` ((n_steps, 3), default none), following ``plan`` (the nominal plan, default, or
+        it :meth:`~WalkingPlan.retimed`). Without moving footsteps this is exactly what the update
+        stores; with them, the update replans the swing foot's path smoothly."""
         t = float(time) - self._start_time_s
         plan = plan or self._plan
         trajectory = plan.trajectory
@@ -174,15 +164,15 @@ class DcmPlanner(LeafSystem):
         offsets = None
         if self._offsets.HasValue(context):
             offsets = self._offsets.Eval(context).reshape(-1, 3)[: len(self._plan.footsteps)]
-        plan = self.plan_for(self._durations.Eval(context)) if self._durations.HasValue(context) else self._plan
+        plan = self._plan.retimed(self._durations.Eval(context)) if self._durations.HasValue(context) else self._plan
         values = self.sample(next_tick, offsets, plan)
-        swing_xy = discrete_state.get_mutable_vector(self._swing_xy)
+        swing_state = discrete_state.get_mutable_vector(self._swing_state)
         if offsets is not None:
-            self._replan_swing(plan, next_tick - self._start_time_s, offsets, values["foot_refs"], swing_xy)
+            self._replan_swing(plan, next_tick - self._start_time_s, offsets, values["foot_refs"], swing_state)
         for name, value in values.items():
             discrete_state.get_mutable_vector(self._state_index[name]).SetFromVector(value)
 
-    def _replan_swing(self, plan, t, offsets, foot_refs, swing_xy):
+    def _replan_swing(self, plan, t, offsets, foot_refs, swing_state):
         """Moves the swing foot horizontally towards its (moving) target without a jump.
 
         Each tick, a quintic from the position, velocity and acceleration of the last tick to the
@@ -203,7 +193,7 @@ class DcmPlanner(LeafSystem):
         lift, travel_end = self._swing.travel_window(phase.duration_s)
         tau = t - phase.start_s  # local time of the tick computed now
         tau_prev = tau - self._period
-        previous = swing_xy.value()
+        previous = swing_state.value()
         if tau_prev < lift:  # travel has not begun: it starts at rest on the start position
             p0, v0, a0, tau0 = start[:2], np.zeros(2), np.zeros(2), lift
         else:
@@ -230,4 +220,4 @@ class DcmPlanner(LeafSystem):
                 z, vz, az = [target[2]], [0.0], [0.0]
             foot_refs[i + 2], foot_refs[i + 5], foot_refs[i + 8] = z[0], vz[0], az[0]
         vertical = [foot_refs[i + 2], foot_refs[i + 5], foot_refs[i + 8]]
-        swing_xy.SetFromVector(np.concatenate([p, v, a, target[:2], vertical, [began_with, hurried]]))
+        swing_state.SetFromVector(np.concatenate([p, v, a, target[:2], vertical, [began_with, hurried]]))
