@@ -63,13 +63,13 @@ def run(args) -> int:
     from dcm_drake.scenarios import load_scenario
     from dcm_drake.simulation import simulate
 
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, robot=args.robot)
     meshcat = None
     if args.meshcat or args.record:
         from pydrake.geometry import StartMeshcat
 
         meshcat = StartMeshcat()
-    print(f"running {scenario.name} for {args.duration or scenario.duration_s:g} s")
+    print(f"running {scenario.name} on {scenario.robot} for {args.duration or scenario.duration_s:g} s")
     result = simulate(
         scenario, duration_s=args.duration, meshcat=meshcat, progress=_progress(sys.stderr), record=bool(args.record)
     )
@@ -91,6 +91,8 @@ def main(argv=None) -> int:
     commands = parser.add_subparsers(dest="command", required=True)
     run_parser = commands.add_parser("run", help="simulate a scenario")
     run_parser.add_argument("scenario", help="built-in scenario name or YAML file")
+    run_parser.add_argument("--robot", metavar="NAME|PATH", default=None,
+                            help="robot: a built-in name (see list) or a description YAML (default: the scenario's)")
     run_parser.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the scenario's)")
     run_parser.add_argument("--meshcat", action="store_true", help="show in Meshcat (http://localhost:7000)")
     run_parser.add_argument("--record", metavar="FILE.html", help="write a self-contained Meshcat recording")
@@ -99,8 +101,10 @@ def main(argv=None) -> int:
     commands.add_parser("list", help="list the built-in scenarios")
     args = parser.parse_args(argv)
     if args.command == "list":
+        from dcm_drake.robots import builtin_robots
         from dcm_drake.scenarios import builtin_scenarios
 
-        print("\n".join(builtin_scenarios()))
+        print("scenarios:\n  " + "\n  ".join(builtin_scenarios()))
+        print("robots:\n  " + "\n  ".join(builtin_robots()))
         return 0
     return run(args)

@@ -32,20 +32,12 @@ from dcm_drake.method.swing import SwingParams
 from dcm_drake.method.walking_plan import (
     ContactPhase,
     Footstep,
-    FootstepLimits,
     GaitTiming,
     WalkingPlan,
     plan_from_footsteps,
     plan_walk,
 )
-from dcm_drake.robot import (
-    HUMANOID,
-    add_ground,
-    add_terrain_box,
-    add_humanoid,
-    make_plant_config,
-    standing_positions,
-)
+from dcm_drake.robot import RobotInfo, build_robot_plant
 from dcm_drake.scenarios import GRAVITY, Scenario
 from dcm_drake.systems.disturbance_observer import DisturbanceObserver
 from dcm_drake.systems.centroidal import CentroidalStateEstimator
@@ -59,13 +51,13 @@ from dcm_drake.systems.whole_body_controller import WholeBodyController
 CONTROL_PERIOD = 1e-3  # s: the planner and whole-body controller update at 1 kHz
 
 
-def initial_feet(plant, q0) -> dict:
+def initial_feet(plant, q0, robot: RobotInfo) -> dict:
     """``{'left': Footstep, 'right': Footstep}`` of the sole frames at the plant positions ``q0``."""
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q0)
     feet = {}
-    for side, key in (("left", "l"), ("right", "r")):
-        pose = plant.GetFrameByName(HUMANOID.sole_frame_names[key]).CalcPoseInWorld(context)
+    for side in ("left", "right"):
+        pose = plant.GetFrameByName(robot.feet[side].sole_frame).CalcPoseInWorld(context)
         rotation = pose.rotation().matrix()
         feet[side] = Footstep(side, pose.translation(), float(np.arctan2(rotation[1, 0], rotation[0, 0])))
     return feet
@@ -79,12 +71,21 @@ def standing_plan(feet: dict, dz_vrp: float, duration_s: float = 1.0) -> Walking
     return WalkingPlan(trajectory, (), dict(feet), dict(feet), schedule, GaitTiming(), dz_vrp)
 
 
-def make_walking_plan(scenario: Scenario, feet: dict) -> WalkingPlan:
+def vrp_height(scenario: Scenario, robot: RobotInfo) -> float:
+    """``dz_vrp`` [m]: the scenario's, else the robot's standing CoM height."""
+    return scenario.controller.dz_vrp if scenario.controller.dz_vrp is not None else robot.com_height
+
+
+def make_walking_plan(scenario: Scenario, feet: dict, robot: RobotInfo) -> WalkingPlan:
     """The scenario's :class:`WalkingPlan`, starting from where the feet stand.
 
     The footsteps follow :func:`plan_walk` from the middle of the feet with the scenario's step
-    width; the plan itself starts from the feet where they really stand."""
-    walking, dz_vrp = scenario.walking, scenario.controller.dz_vrp
+    length and width (unset: the robot's), checked against the robot's reach; the plan itself
+    starts from the feet where they really stand."""
+    walking, dz_vrp = scenario.walking, vrp_height(scenario, robot)
+    description = robot.description
+    step_length = walking.step_length if walking.step_length is not None else description.step_length_m
+    step_width = walking.step_width if walking.step_width is not None else robot.step_width
     if walking.n_steps == 0:
         return standing_plan(feet, dz_vrp)
     timing = GaitTiming(
@@ -92,8 +93,8 @@ def make_walking_plan(scenario: Scenario, feet: dict) -> WalkingPlan:
     )
     pattern = plan_walk(
         walking.n_steps,
-        step_length=walking.step_length,
-        step_width=walking.step_width,
+        step_length=step_length,
+        step_width=step_width,
         step_height=walking.step_height,
         turn_per_step=walking.turn_per_step,
         lateral_step=walking.lateral_step,
@@ -104,9 +105,11 @@ def make_walking_plan(scenario: Scenario, feet: dict) -> WalkingPlan:
         start_position=0.5 * (feet["left"].position + feet["right"].position),
         start_yaw=0.5 * (feet["left"].yaw + feet["right"].yaw),
         ss_vrp_travel=walking.ss_vrp_travel,
+        limits=description.reach,
     )
     return plan_from_footsteps(
-        pattern.footsteps, feet["left"], feet["right"], timing, dz_vrp, walking.order, walking.ss_vrp_travel
+        pattern.footsteps, feet["left"], feet["right"], timing, dz_vrp, walking.order, walking.ss_vrp_travel,
+        limits=description.reach,
     )
 
 
@@ -130,13 +133,13 @@ def _add_disturbance_observer(builder, scenario, estimator, tracking, controller
     return estimate
 
 
-def _add_meshcat(builder, scene_graph, meshcat, plan, n_pushes, exports, pushes):
+def _add_meshcat(builder, scene_graph, meshcat, plan, n_pushes, exports, pushes, robot):
     """The robot (``meshcat_visualizer``) and the overlay of footsteps, DCM, VRP, CoM, pushes."""
     visualizer = MeshcatVisualizer.AddToBuilder(
         builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
     )
     visualizer.set_name("meshcat_visualizer")
-    overlay = builder.AddNamedSystem("meshcat_overlay", MeshcatOverlay(meshcat, plan, n_pushes))
+    overlay = builder.AddNamedSystem("meshcat_overlay", MeshcatOverlay(meshcat, plan, n_pushes, robot))
     for name in POINTS:
         builder.Connect(exports[name], overlay.GetInputPort(name))
     builder.Connect(pushes.GetOutputPort("force_on_body"), overlay.GetInputPort("push_arrows"))
@@ -150,22 +153,16 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
         meshcat: a ``pydrake.geometry.Meshcat`` to visualise in (None: no visualisation).
         plant_config: overrides :func:`dcm_drake.robot.make_plant_config`.
     """
-    from pydrake.multibody.plant import AddMultibodyPlant
-
     scenario.validate()
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(plant_config or make_plant_config(), builder)
-    instance = add_humanoid(plant)
-    add_ground(plant, friction=scenario.friction)
-    for i, box in enumerate(scenario.terrain):
-        add_terrain_box(plant, f"terrain_{i}", box.center, box.size, scenario.friction)
-    plant.Finalize()
-    q0 = standing_positions(plant, instance)
-    plant.SetDefaultPositions(q0)
+    made = build_robot_plant(builder, scenario.robot, plant_config, scenario.friction, scenario.terrain)
+    plant, scene_graph, robot = made.plant, made.scene_graph, made.info
 
-    b = scenario.controller.b
-    plan = make_walking_plan(scenario, initial_feet(plant, q0))
-    swing = SwingParams(scenario.walking.swing_apex_m, scenario.walking.swing_lift_s, scenario.walking.swing_land_s)
+    b = float(np.sqrt(vrp_height(scenario, robot) / GRAVITY))
+    plan = make_walking_plan(scenario, initial_feet(plant, made.q0, robot), robot)
+    apex = scenario.walking.swing_apex_m
+    swing = SwingParams(apex if apex is not None else robot.description.swing_apex_m,
+                        scenario.walking.swing_lift_s, scenario.walking.swing_land_s)
     planner = builder.AddNamedSystem(
         "planner", DcmPlanner(plan, swing, period=CONTROL_PERIOD, start_time_s=scenario.walking.start_s)
     )
@@ -175,7 +172,7 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
     )
     params = dataclasses.replace(scenario.controller.whole_body, b=b)
     controller = builder.AddNamedSystem(
-        "whole_body_controller", WholeBodyController(plant, params, period=CONTROL_PERIOD)
+        "whole_body_controller", WholeBodyController(plant, params, robot=robot, period=CONTROL_PERIOD)
     )
     pushes = builder.AddNamedSystem("pushes", ExternalPushes(plant, scenario.pushes))
 
@@ -189,7 +186,7 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
         # (41): track the references adapted to the footstep adjustments, which move the swing foot.
         adjuster = builder.AddNamedSystem(
             "step_adjuster",
-            StepAdjuster(plan, FootstepLimits(), period=CONTROL_PERIOD, start_time_s=scenario.walking.start_s,
+            StepAdjuster(plan, robot.description.reach, period=CONTROL_PERIOD, start_time_s=scenario.walking.start_s,
                          freeze_s=max(0.1, scenario.walking.swing_land_s),  # the foot cannot follow later
                          shift_following=scenario.step_adjuster.shift_following,
                          blend_s=scenario.step_adjuster.blend_s, k_xi=scenario.controller.k_xi,
@@ -235,7 +232,7 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
         builder.ExportOutput(port, name)
 
     if meshcat is not None:
-        _add_meshcat(builder, scene_graph, meshcat, plan, len(scenario.pushes), exports, pushes)
+        _add_meshcat(builder, scene_graph, meshcat, plan, len(scenario.pushes), exports, pushes, robot)
     diagram = builder.Build()
     diagram.set_name(f"walking_diagram[{scenario.name}]")
     return diagram

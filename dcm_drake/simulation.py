@@ -11,7 +11,7 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import LogVectorOutput
 
 from dcm_drake.diagram import CONTROL_PERIOD, build_walking_diagram
-from dcm_drake.robot import HUMANOID
+from dcm_drake.robot import RobotInfo
 from dcm_drake.scenarios import Scenario
 
 LOGGED_PORTS = (
@@ -32,11 +32,6 @@ LOGGED_PORTS = (
 )
 #: Logged too when the diagram has them (step adjuster, disturbance observer).
 OPTIONAL_PORTS = ("perturbation_force", "dv_adj", "dcm_adj", "vrp_adj", "footstep_offsets", "phase_durations")
-#: The robot has fallen when its pelvis is this low [m] (it stands at ~0.99 m) ...
-FALL_PELVIS_HEIGHT = 0.6
-#: ... or its pelvis z axis tilts this far from vertical [rad].
-FALL_TILT = 1.0
-
 
 @dataclasses.dataclass
 class SimulationResult:
@@ -44,7 +39,8 @@ class SimulationResult:
 
     ``logs[name]`` is a (n_samples, size) array for each of ``LOGGED_PORTS`` (and of the
     ``OPTIONAL_PORTS`` the diagram has), sampled at ``times``.
-    ``fell`` / ``fall_time_s`` come from the plant's own state (pelvis height and tilt).
+    ``fell`` / ``fall_time_s`` come from the plant's own state: the floating base lower than the
+    robot description's ``fall_base_height_m`` or tilted more than its ``fall_tilt_rad``.
     """
 
     scenario: Scenario
@@ -55,6 +51,7 @@ class SimulationResult:
     wall_time_s: float
     plant: object = dataclasses.field(repr=False, default=None)
     plan: object = dataclasses.field(repr=False, default=None)  # the WalkingPlan followed (as retimed)
+    robot: RobotInfo | None = dataclasses.field(repr=False, default=None)
 
     @property
     def simulated_s(self) -> float:
@@ -70,7 +67,7 @@ class SimulationResult:
 
     def sole_positions(self, side: str, samples=slice(None)) -> np.ndarray:
         """(n, 3) world position of the ``side`` ('left' or 'right') sole centre at the chosen samples."""
-        return self.frame_positions(self.plant.GetFrameByName(HUMANOID.sole_frame_names[side[0]]), samples)
+        return self.frame_positions(self.plant.GetFrameByName(self.robot.feet[side].sole_frame), samples)
 
     def frame_positions(self, frame, samples=slice(None)) -> np.ndarray:
         """(n, 3) world position of a frame's origin at the chosen samples of the logged states."""
@@ -135,7 +132,8 @@ class SimulationResult:
         rms, worst = self.dcm_error()
         landing = self.landing_errors()
         lines = [
-            f"scenario {self.scenario.name}: " + (f"FELL at t = {self.fall_time_s:.2f} s" if self.fell else "did not fall")
+            f"scenario {self.scenario.name} on {self.scenario.robot}: "
+            + (f"FELL at t = {self.fall_time_s:.2f} s" if self.fell else "did not fall")
             + f" ({self.simulated_s:.2f} s simulated)",
             f"distance walked (CoM, horizontal): {np.linalg.norm(com[-1, :2] - com[0, :2]):.3f} m",
             f"DCM tracking error: RMS {rms * 100:.2f} cm, max {worst * 100:.2f} cm",
@@ -158,15 +156,16 @@ class SimulationResult:
         return "\n".join(lines)
 
 
-def _pelvis_monitor(plant, diagram, fall):
-    pelvis = plant.GetBodyByName("pelvis")
-    start = pelvis.floating_positions_start()  # [qw, qx, qy, qz, x, y, z] of the floating base
+def _fall_monitor(plant, diagram, robot: RobotInfo, fall):
+    base = plant.GetBodyByName(robot.base_body)
+    start = base.floating_positions_start()  # [qw, qx, qy, qz, x, y, z] of the floating base
+    min_height, max_tilt = robot.description.fall_base_height_m, robot.description.fall_tilt_rad
 
     def monitor(root_context):
         q = plant.GetPositions(plant.GetMyContextFromRoot(root_context))
         qw, qx, qy, qz = q[start : start + 4] / np.linalg.norm(q[start : start + 4])
-        cos_tilt = 1.0 - 2.0 * (qx * qx + qy * qy)  # z component of the pelvis z axis
-        if q[start + 6] < FALL_PELVIS_HEIGHT or cos_tilt < np.cos(FALL_TILT):
+        cos_tilt = 1.0 - 2.0 * (qx * qx + qy * qy)  # z component of the base's z axis
+        if q[start + 6] < min_height or cos_tilt < np.cos(max_tilt):
             fall.append(root_context.get_time())
             return EventStatus.ReachedTermination(diagram, "the robot fell")
         return EventStatus.Succeeded()
@@ -194,7 +193,8 @@ def simulate(
     plant = walking.GetSubsystemByName("plant")
     simulator = Simulator(diagram)
     fall = []
-    simulator.set_monitor(_pelvis_monitor(plant, diagram, fall))
+    robot = walking.GetSubsystemByName("whole_body_controller").robot
+    simulator.set_monitor(_fall_monitor(plant, diagram, robot, fall))
     visualizer = None
     if meshcat is not None and record:
         visualizer = walking.GetSubsystemByName("meshcat_visualizer")
@@ -218,4 +218,4 @@ def simulate(
     if walking.HasSubsystemNamed("step_adjuster"):  # the plan as retimed by step-timing adaptation
         adjuster = walking.GetSubsystemByName("step_adjuster")
         plan = adjuster.plan_in(adjuster.GetMyContextFromRoot(context))
-    return SimulationResult(scenario, times, logs, bool(fall), fall[0] if fall else None, wall, plant, plan)
+    return SimulationResult(scenario, times, logs, bool(fall), fall[0] if fall else None, wall, plant, plan, robot)

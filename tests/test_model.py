@@ -9,16 +9,20 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from dcm_drake.baseline import pd_standing_diagram
+from dcm_drake.method.walking_plan import SIDES
 from dcm_drake.robot import (
-    HUMANOID,
     HUNT_CROSSLEY_DISSIPATION,
     POINT_CONTACT_STIFFNESS,
     RELAXATION_TIME,
-    SIDES,
-    add_humanoid,
+    add_robot,
     build_plant,
+    robot_info,
     standing_positions,
 )
+from dcm_drake.robots import load_robot_description
+
+HUMANOID = robot_info("humanoid")
+PREFIX = {"left": "l", "right": "r"}  # our humanoid's joint and link names
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +47,7 @@ def geometries(plant, scene_graph, body, role):
 
 
 def sphere_bottoms_in_world(plant, scene_graph, context, side):
-    foot = plant.GetBodyByName(HUMANOID.foot_body_names[side])
+    foot = plant.GetBodyByName(HUMANOID.feet[side].body)
     X_WF = plant.EvalBodyPoseInWorld(context, foot)
     bottoms = []
     for _, shape, X_FG in geometries(plant, scene_graph, foot, Role.kProximity):
@@ -56,7 +60,7 @@ def test_mass(model):
     plant, _, _, context = model
     mass = plant.CalcTotalMass(context)
     assert 70.0 <= mass <= 85.0
-    assert mass == pytest.approx(HUMANOID.mass)
+    assert mass == pytest.approx(HUMANOID.mass) == pytest.approx(75.6)
 
 
 def test_standing_com_and_height(model):
@@ -80,8 +84,8 @@ def test_stance_keeps_leg_extension_reserve(model):
     axis is at most ~88 % of the straight-leg distance from the ankle axes, with an upright pelvis
     and flat soles (hip_pitch + ankle_pitch = knee)."""
     plant, _, _, context = model
-    angles = HUMANOID.nominal_joint_angles
-    for side in SIDES:
+    angles = HUMANOID.standing_joint_angles
+    for side in (PREFIX[s] for s in SIDES):
         assert angles[f"{side}_hip_pitch"] + angles[f"{side}_ankle_pitch"] == \
             pytest.approx(angles[f"{side}_knee"])
         knee = plant.GetJointByName(f"{side}_knee")
@@ -104,12 +108,12 @@ def test_legs_are_six_revolute_dof_chains(model):
     joint_to_child = {j.child_body().name(): j for j in revolute_joints(plant)}
     for side in SIDES:
         # Walk from the foot up to the pelvis: exactly the six named leg joints, no others.
-        chain, body = [], HUMANOID.foot_body_names[side]
+        chain, body = [], HUMANOID.feet[side].body
         while body != "pelvis":
             joint = joint_to_child[body]
             chain.append(joint.name())
             body = joint.parent_body().name()
-        assert tuple(reversed(chain)) == HUMANOID.leg_joint_names[side]
+        assert tuple(reversed(chain)) == HUMANOID.feet[side].leg_joints
 
 
 def test_every_joint_limited_damped_and_actuated(model):
@@ -117,7 +121,7 @@ def test_every_joint_limited_damped_and_actuated(model):
     joints = revolute_joints(plant)
     assert len(joints) == plant.num_actuators() == len(HUMANOID.actuated_joint_names)
     actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices()]
-    assert tuple(a.name() for a in actuators) == HUMANOID.actuated_joint_names
+    assert tuple(a.joint().name() for a in actuators) == HUMANOID.actuated_joint_names
     for actuator in actuators:
         joint = actuator.joint()
         assert joint.name() == actuator.name()
@@ -128,7 +132,7 @@ def test_every_joint_limited_damped_and_actuated(model):
         assert joint.default_damping() > 0
         assert actuator.default_rotor_inertia() > 0
         assert actuator.default_gear_ratio() > 0
-        angle = HUMANOID.nominal_joint_angles[joint.name()]
+        angle = HUMANOID.standing_joint_angles[joint.name()]
         assert joint.position_lower_limits()[0] <= angle <= joint.position_upper_limits()[0]
 
 
@@ -139,17 +143,17 @@ def test_soles_touch_ground_and_match_info(model):
         bottoms = sphere_bottoms_in_world(plant, scene_graph, context, side)
         assert len(bottoms) == 4
         np.testing.assert_allclose(bottoms[:, 2], 0.0, atol=1e-3)
-        sole = plant.GetFrameByName(HUMANOID.sole_frame_names[side])
+        sole = plant.GetFrameByName(HUMANOID.feet[side].sole_frame)
         np.testing.assert_allclose(
             sole.CalcPoseInWorld(context).translation(),
-            [0.0, HUMANOID.stance_half_width * (1 if side == "l" else -1), 0.0],
+            [0.0, 0.5 * HUMANOID.stance_width * (1 if side == "left" else -1), 0.0],
             atol=1e-9,
         )
-        # The info's corner points are the sphere bottoms, in the foot frame.
-        foot = plant.GetBodyByName(HUMANOID.foot_body_names[side])
+        # The description's contact points are the sphere bottoms, in the foot frame.
+        foot = plant.GetBodyByName(HUMANOID.feet[side].body)
         X_FW = plant.EvalBodyPoseInWorld(context, foot).inverse()
         in_foot = sorted(map(tuple, (X_FW.multiply(b) for b in bottoms)))
-        np.testing.assert_allclose(in_foot, sorted(map(tuple, HUMANOID.sole_corners[side])),
+        np.testing.assert_allclose(in_foot, sorted(map(tuple, HUMANOID.feet[side].contact_points)),
                                    atol=1e-12)
         # The ground material in robot.py repeats the soles' one.
         for geometry_id, _, _ in geometries(plant, scene_graph, foot, Role.kProximity):
@@ -163,8 +167,10 @@ def test_soles_touch_ground_and_match_info(model):
 
 def test_missing_model_raises_naming_the_path(tmp_path):
     missing = tmp_path / "no_such_humanoid.urdf"
+    description = load_robot_description("humanoid")
+    description.model = str(missing)
     with pytest.raises(FileNotFoundError, match=str(missing)):
-        add_humanoid(MultibodyPlant(1e-3), missing)
+        add_robot(MultibodyPlant(1e-3), description)
 
 
 def test_pd_held_stance_is_steady():
@@ -174,7 +180,7 @@ def test_pd_held_stance_is_steady():
     plant_context = plant.GetMyMutableContextFromRoot(context)
     plant.SetPositions(plant_context, q0)
     pelvis = plant.GetBodyByName("pelvis")
-    soles = [plant.GetFrameByName(HUMANOID.sole_frame_names[s]) for s in SIDES]
+    soles = [plant.GetFrameByName(HUMANOID.feet[s].sole_frame) for s in SIDES]
 
     def observe():
         return (plant.EvalBodyPoseInWorld(plant_context, pelvis).translation()[2],

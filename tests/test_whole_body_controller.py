@@ -18,7 +18,10 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
 from dcm_drake.control.qp import rotation_log, rpy_to_rotation
-from dcm_drake.robot import HUMANOID, SIDES, build_plant, standing_positions
+from dcm_drake.method.walking_plan import SIDES
+from dcm_drake.robot import build_plant, robot_info, standing_positions
+
+HUMANOID = robot_info("humanoid")
 from dcm_drake.systems.whole_body_controller import (
     WholeBodyController,
     WholeBodyControllerParams,
@@ -127,7 +130,7 @@ def standing_reference():
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q0)
     com = plant.CalcCenterOfMassPositionInWorld(context)
-    soles = np.array([plant.GetFrameByName(HUMANOID.sole_frame_names[s])
+    soles = np.array([plant.GetFrameByName(HUMANOID.feet[s].sole_frame)
                       .CalcPoseInWorld(context).translation() for s in SIDES])
     return plant, instance, q0, com, soles
 
@@ -169,7 +172,7 @@ class Rig:
         plant.SetPositions(self.plant_context, self.q0)
 
     def sole_frame(self, side):
-        return self.plant.GetFrameByName(HUMANOID.sole_frame_names[side])
+        return self.plant.GetFrameByName(HUMANOID.feet[side].sole_frame)
 
     def observe(self):
         ctx = self.plant_context
@@ -256,7 +259,7 @@ def test_bad_arguments_raise():
         WholeBodyController(plant, replace(PARAMS, pelvis_weight=float("nan")))
     info = replace(HUMANOID, actuated_joint_names=HUMANOID.actuated_joint_names[:-1])
     with pytest.raises(ValueError, match="actuated_joint_names"):
-        WholeBodyController(plant, info=info)
+        WholeBodyController(plant, robot=info)
     from pydrake.multibody.plant import MultibodyPlant
     with pytest.raises(ValueError, match="finalized"):
         WholeBodyController(MultibodyPlant(1e-3))
@@ -316,18 +319,19 @@ def test_static_standing_single_update():
     # ... and the symmetric stance gives the same pitch torques on both legs.
     names = HUMANOID.actuated_joint_names
     for joint in ("hip_pitch", "knee", "ankle_pitch"):
-        left, right = tau[names.index(f"l_{joint}")], tau[names.index(f"r_{joint}")]
+        left, right = tau[names.index(f"l_{joint}")], tau[names.index(f"r_{joint}")]  # humanoid names
         assert abs(left - right) < 0.02 * max(abs(left), 1.0), (joint, left, right)
     # Each foot's CoP (in its foot frame) inside the sole; forces within the QP's pyramid.
     for i, side in enumerate(SIDES):
         f = result.forces[4 * i:4 * i + 4]
         assert np.all(f[:, 2] >= PARAMS.min_normal_force - 1e-6)
         assert np.all(np.abs(f[:, :2]) <= PARAMS.friction_coefficient * f[:, 2:3] + 1e-6)
-        corners = HUMANOID.sole_corners[side]
-        cop = f[:, 2] @ corners / f[:, 2].sum()
-        centre = np.asarray(HUMANOID.p_foot_sole)
-        assert abs(cop[0] - centre[0]) < HUMANOID.sole_half_length
-        assert abs(cop[1] - centre[1]) < HUMANOID.sole_half_width
+        foot = HUMANOID.feet[side]
+        cop = f[:, 2] @ foot.contact_points / f[:, 2].sum()  # in the foot body frame
+        sole = plant.GetFrameByName(foot.sole_frame).GetFixedPoseInBodyFrame()
+        cop_in_sole = sole.inverse().multiply(cop)[:2]
+        low, high = foot.outline.min(axis=0), foot.outline.max(axis=0)
+        assert np.all((low < cop_in_sole) & (cop_in_sole < high))
     # The torques reproduce the QP's accelerations through the plant's own dynamics.
     plant_ctx = plant.CreateDefaultContext()
     plant.SetPositionsAndVelocities(plant_ctx, c.GetInputPort("plant_state").Eval(ctx))
@@ -335,8 +339,8 @@ def test_static_standing_single_update():
     h = plant.CalcBiasTerm(plant_ctx) - plant.CalcGravityGeneralizedForces(plant_ctx)
     Jc = np.vstack([plant.CalcJacobianTranslationalVelocity(
         plant_ctx, JacobianWrtVariable.kV,
-        plant.GetBodyByName(HUMANOID.foot_body_names[s]).body_frame(),
-        HUMANOID.sole_corners[s].T, plant.world_frame(), plant.world_frame()) for s in SIDES])
+        plant.GetBodyByName(HUMANOID.feet[s].body).body_frame(),
+        HUMANOID.feet[s].contact_points.T, plant.world_frame(), plant.world_frame()) for s in SIDES])
     residual = M @ result.vdot + h - plant.MakeActuationMatrix() @ tau - Jc.T @ result.forces.ravel()
     assert np.max(np.abs(residual)) < 1e-6
 

@@ -16,7 +16,6 @@ stance sole, moving ``ss_vrp_travel`` forward along the foot. ``v_ini`` and ``v_
 the footstep heights, so stairs and other non-level footsteps are planned in 3-D.
 """
 
-from __future__ import annotations
 
 import bisect
 import dataclasses

@@ -9,7 +9,7 @@ Loaded with Drake's typed loader, :func:`pydrake.common.yaml.yaml_load_typed`.
 import dataclasses
 import math
 from pathlib import Path
-from typing import List
+from typing import List, Optional
 
 from pydrake.common.yaml import yaml_load_typed
 
@@ -25,23 +25,28 @@ class Push:
     """An external force on a body, applied at the body frame's origin.
 
     Args:
-        body: name of the body pushed (e.g. ``pelvis``).
+        body: name of the body pushed ('': the robot's floating base, e.g. the pelvis).
         start_s: when the push starts [s, simulation time].
         duration_s: how long it lasts, ramps included [s].
         force_N: the force at full strength, world frame [N].
+        force_per_kg: instead of ``force_N``: the force per kg of the robot's mass [N/kg]
+            (``force_N`` is then set from it when the scenario is resolved for a robot).
         ramp_s: linear ramp up at the start and down at the end [s] (0: a step).
     """
 
-    body: str = "pelvis"
+    body: str = ""
     start_s: float = 1.0
     duration_s: float = 0.1
     force_N: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    force_per_kg: List[float] = dataclasses.field(default_factory=list)
     ramp_s: float = 0.0
 
     def validate(self) -> None:
-        values = (self.start_s, self.duration_s, self.ramp_s, *self.force_N)
+        values = (self.start_s, self.duration_s, self.ramp_s, *self.force_N, *self.force_per_kg)
         if len(self.force_N) != 3 or not all(math.isfinite(v) for v in values):
             raise ValueError(f"push on {self.body!r}: force_N must be 3 finite numbers and times finite, got {self}")
+        if self.force_per_kg and len(self.force_per_kg) != 3:
+            raise ValueError(f"push on {self.body!r}: force_per_kg must be 3 numbers, got {self.force_per_kg}")
         if self.duration_s <= 0.0 or self.ramp_s < 0.0 or 2.0 * self.ramp_s > self.duration_s:
             raise ValueError(
                 f"push on {self.body!r}: need duration_s > 0 and 0 <= 2 ramp_s <= duration_s, "
@@ -72,12 +77,14 @@ class WalkingConfig:
 
     Lengths in m, angles in rad, times in s. ``first_swing`` is 'left', 'right' or '' (automatic).
     ``swing_apex_m``, ``swing_lift_s`` and ``swing_land_s`` shape the swing foot (:class:`SwingParams`).
-    ``start_s`` is the simulation time at which the plan starts.
+    ``start_s`` is the simulation time at which the plan starts. ``step_length``, ``step_width``
+    and ``swing_apex_m`` left unset (null) are the robot's (its description's nominal gait; the
+    step width is the standing pose's unless the description sets one).
     """
 
     n_steps: int = 0
-    step_length: float = 0.2
-    step_width: float = 0.2
+    step_length: Optional[float] = None
+    step_width: Optional[float] = None
     step_height: float = 0.0
     turn_per_step: float = 0.0
     lateral_step: float = 0.0
@@ -88,7 +95,7 @@ class WalkingConfig:
     final_transfer_s: float = 1.0
     order: int = 5
     ss_vrp_travel: float = 0.0
-    swing_apex_m: float = 0.06
+    swing_apex_m: Optional[float] = None
     swing_lift_s: float = 0.0
     swing_land_s: float = 0.0
     start_s: float = 0.5
@@ -100,20 +107,17 @@ class ControllerConfig:
 
     Args:
         k_xi: DCM error decay rate of the tracking law (24) [1/s], per axis (x, y, z).
-        dz_vrp: VRP height above the soles [m] (our model's standing CoM height); b = sqrt(dz_vrp/g).
+        dz_vrp: VRP height above the soles [m]; b = sqrt(dz_vrp/g). Unset (null): the robot's
+            standing CoM height, computed from its standing pose.
         whole_body: the QP's gains and weights (its ``b`` is overwritten to match ``dz_vrp``).
         observer_gain: the disturbance observer's rate ``k_F`` [1/s] (44): its estimate follows a
             constant force as ``1 - e^(-k_F t)``; higher reacts faster and passes more noise.
     """
 
     k_xi: List[float] = dataclasses.field(default_factory=lambda: [3.0, 3.0, 3.0])
-    dz_vrp: float = 0.922
+    dz_vrp: Optional[float] = None
     whole_body: WholeBodyControllerParams = dataclasses.field(default_factory=WholeBodyControllerParams)
     observer_gain: float = 10.0
-
-    @property
-    def b(self) -> float:
-        return math.sqrt(self.dz_vrp / GRAVITY)
 
 
 @dataclasses.dataclass
@@ -143,6 +147,8 @@ class Scenario:
 
     Args:
         name: a label.
+        robot: the robot: a built-in name (``dcm_drake.robots.builtin_robots()``) or a path to a
+            robot description YAML. Lengths and forces the scenario sets are for this robot.
         duration_s: simulated time [s].
         walking: the walking plan (``n_steps = 0``: stand).
         controller: gains.
@@ -155,6 +161,7 @@ class Scenario:
     """
 
     name: str = "stand"
+    robot: str = "humanoid"
     duration_s: float = 10.0
     walking: WalkingConfig = dataclasses.field(default_factory=WalkingConfig)
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
@@ -179,15 +186,92 @@ def builtin_scenarios() -> List[str]:
     return sorted(path.stem for path in SCENARIO_DIR.glob("*.yaml"))
 
 
-def load_scenario(name_or_path) -> Scenario:
-    """A built-in scenario by name (see :func:`builtin_scenarios`) or a YAML file by path."""
-    path = Path(name_or_path)
-    if not path.suffix:
-        path = SCENARIO_DIR / f"{name_or_path}.yaml"
+def scenario_path(name_or_path) -> Path:
+    """The YAML file of a built-in name or a path (a string with a suffix or a separator)."""
+    text = str(name_or_path)
+    if Path(text).suffix or "/" in text or "\\" in text:
+        path = Path(text)
         if not path.is_file():
-            raise ValueError(f"unknown scenario {name_or_path!r}; built-in: {', '.join(builtin_scenarios())}")
-    elif not path.is_file():
-        raise FileNotFoundError(f"scenario file not found: {path}")
-    scenario = yaml_load_typed(schema=Scenario, filename=str(path))
+            raise FileNotFoundError(f"scenario file not found: {path}")
+        return path
+    path = SCENARIO_DIR / f"{text}.yaml"
+    if not path.is_file():
+        raise ValueError(f"unknown scenario {text!r}; built-in: {', '.join(builtin_scenarios())}")
+    return path
+
+
+def robot_defaults(robot: str) -> Scenario:
+    """A default Scenario with the robot description's gains (what a scenario file overrides)."""
+    from dcm_drake.robots import load_robot_description
+
+    description = load_robot_description(robot)
+    params = WholeBodyControllerParams()
+    for name, value in description.whole_body.items():
+        if not hasattr(params, name):
+            raise ValueError(f"robot {description.name}: whole_body.{name} is not a WholeBodyControllerParams field")
+        setattr(params, name, type(getattr(params, name))(value))
+    controller = ControllerConfig(whole_body=params)
+    if description.k_xi:
+        controller.k_xi = list(description.k_xi)
+    return Scenario(robot=robot, controller=controller)
+
+
+def load_scenario(name_or_path, robot: Optional[str] = None) -> Scenario:
+    """A built-in scenario by name (see :func:`builtin_scenarios`) or a YAML file by path,
+    resolved for ``robot`` (a built-in robot name or description path; default: the scenario's).
+
+    Resolving takes the robot's gains and nominal gait sizes where the scenario sets none, and
+    converts what a scenario written for another robot sets (see :func:`resolve_for_robot`)."""
+    path = scenario_path(name_or_path)
+    written_for = _load(path, Scenario()).robot
+    target = robot or written_for
+    scenario = _load(path, robot_defaults(target))
+    scenario.robot = written_for
     scenario.validate()
-    return scenario
+    return resolve_for_robot(scenario, target)
+
+
+def _load(path: Path, defaults: Scenario) -> Scenario:
+    return yaml_load_typed(schema=Scenario, filename=str(path), defaults=defaults)
+
+
+def resolve_for_robot(scenario: Scenario, robot: Optional[str] = None) -> Scenario:
+    """The scenario, written for ``scenario.robot``, as run on ``robot`` (default: the same).
+
+    Pushes given per kg get their force from the robot's mass. For another robot than the one the
+    scenario is written for, the lengths it sets (step length, width, height and lateral step,
+    swing apex, ``dz_vrp``, ``ss_vrp_travel``, terrain boxes) scale with the standing CoM height,
+    push forces with the mass, and a push on the written-for robot's base pushes the new one's
+    base; times stay. Returns a new Scenario with ``robot`` set to the robot it runs on."""
+    from dcm_drake.robot import robot_info
+
+    target = robot or scenario.robot
+    info = robot_info(target)
+    resolved = dataclasses.replace(scenario, robot=target, walking=dataclasses.replace(scenario.walking),
+                                   controller=dataclasses.replace(scenario.controller),
+                                   pushes=[dataclasses.replace(p) for p in scenario.pushes],
+                                   terrain=[dataclasses.replace(b) for b in scenario.terrain])
+    if target != scenario.robot:
+        source = robot_info(scenario.robot)
+        _scale(resolved, info.com_height / source.com_height, info.mass / source.mass)
+        for push in resolved.pushes:
+            if push.body == source.base_body:
+                push.body = ""
+    for push in resolved.pushes:
+        if push.force_per_kg:
+            push.force_N = [info.mass * f for f in push.force_per_kg]
+    return resolved
+
+
+def _scale(scenario: Scenario, length: float, mass: float) -> None:
+    walking = scenario.walking
+    for name in ("step_length", "step_width", "step_height", "lateral_step", "swing_apex_m", "ss_vrp_travel"):
+        if getattr(walking, name) is not None:
+            setattr(walking, name, length * getattr(walking, name))
+    if scenario.controller.dz_vrp is not None:
+        scenario.controller.dz_vrp *= length
+    for box in scenario.terrain:
+        box.center, box.size = [length * c for c in box.center], [length * c for c in box.size]
+    for push in scenario.pushes:
+        if not push.force_per_kg:
+            push.force_N = [mass * f for f in push.force_N]

@@ -7,7 +7,6 @@ from pydrake.geometry import Box, Cylinder, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import LeafSystem
 
-from dcm_drake.robot import HUMANOID
 
 #: What each point input shows: (colour, radius [m]).
 POINTS = {
@@ -27,13 +26,14 @@ class MeshcatOverlay(LeafSystem):
         meshcat: the Meshcat instance.
         plan: the WalkingPlan whose footsteps are drawn (once, at construction).
         n_pushes: how many pushes feed ``push_arrows``.
+        robot: the :class:`~dcm_drake.robot.RobotInfo` whose sole outlines are drawn.
         period: publish period [s].
 
     Input ports: ``dcm``, ``dcm_ref``, ``vrp_cmd``, ``vrp_ref``, ``com`` (3 each) and
     ``push_arrows`` (6 per push: application point and force, world frame).
     """
 
-    def __init__(self, meshcat, plan, n_pushes: int, period: float = 1.0 / 32.0, prefix: str = "dcm_drake"):
+    def __init__(self, meshcat, plan, n_pushes: int, robot, period: float = 1.0 / 32.0, prefix: str = "dcm_drake"):
         super().__init__()
         self._meshcat, self._prefix = meshcat, prefix
         self._points = {name: self.DeclareVectorInputPort(name, 3) for name in POINTS}
@@ -43,17 +43,22 @@ class MeshcatOverlay(LeafSystem):
             meshcat.SetObject(f"{prefix}/{name}", Sphere(radius), colour)
         for i in range(n_pushes):
             meshcat.SetObject(f"{prefix}/push_{i}/arrow", Cylinder(0.012, 1.0), Rgba(1.0, 0.5, 0.0, 1.0))
-        self._draw_footsteps(plan)
+        self._draw_footsteps(plan, robot)
         self.DeclarePeriodicPublishEvent(period, 0.0, self._publish)
 
-    def _draw_footsteps(self, plan):
-        sole = Box(2 * HUMANOID.sole_half_length, 2 * HUMANOID.sole_half_width, 0.004)
+    def _draw_footsteps(self, plan, robot):
+        """Each footstep as its foot's sole: the box around that foot's contact points."""
+        soles = {}
+        for side, foot in robot.feet.items():
+            low, high = foot.outline.min(axis=0), foot.outline.max(axis=0)
+            soles[side] = (Box(*(high - low), 0.004), np.r_[0.5 * (low + high), 0.002])
         steps = [*plan.initial_feet.values(), *plan.footsteps]
         for i, step in enumerate(steps):
             path = f"{self._prefix}/footsteps/{i}"
             colour = Rgba(0.2, 0.4, 1.0, 0.5) if step.side == "left" else Rgba(1.0, 0.7, 0.2, 0.5)
-            self._meshcat.SetObject(path, sole, colour)
-            self._meshcat.SetTransform(path, RigidTransform(RotationMatrix.MakeZRotation(step.yaw), step.position + [0, 0, 0.002]))
+            box, centre = soles[step.side]
+            self._meshcat.SetObject(path, box, colour)
+            self._meshcat.SetTransform(path, RigidTransform(RotationMatrix.MakeZRotation(step.yaw), step.to_world(centre)))
 
     def _publish(self, context):
         t = context.get_time()

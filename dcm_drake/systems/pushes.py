@@ -11,7 +11,7 @@ from pydrake.systems.framework import LeafSystem
 
 class ExternalPushes(LeafSystem):
     """Applies each push (``body``, ``start_s``, ``duration_s``, ``force_N``, ``ramp_s``) at its body's
-    origin, through ``ExternallyAppliedSpatialForce`` (a function of time only).
+    origin (``body`` '': the floating base), through ``ExternallyAppliedSpatialForce`` (a function of time only).
 
     Output ports: ``spatial_forces`` (abstract, to ``plant.get_applied_spatial_force_input_port()``)
     and ``total_force`` (3: the sum of the forces now applied, world frame [N], for logs and
@@ -24,10 +24,11 @@ class ExternalPushes(LeafSystem):
         self._pushes = list(pushes)
         for push in self._pushes:
             push.validate()
-            if not plant.HasBodyNamed(push.body):
+            if push.body and not plant.HasBodyNamed(push.body):
                 raise ValueError(f"push on unknown body {push.body!r}")
         self._plant = plant
-        self._bodies = [plant.GetBodyByName(push.body) for push in self._pushes]
+        self._bodies = [plant.GetBodyByName(push.body) if push.body else self._floating_base(plant)
+                        for push in self._pushes]
         self._plant_context = plant.CreateDefaultContext()
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self.DeclareAbstractOutputPort(
@@ -35,6 +36,14 @@ class ExternalPushes(LeafSystem):
         )
         self.DeclareVectorOutputPort("total_force", 3, self._calc_total)
         self.DeclareVectorOutputPort("force_on_body", 6 * max(len(self._pushes), 1), self._calc_arrows)
+
+    @staticmethod
+    def _floating_base(plant):
+        """The body a push with no ``body`` name pushes: the plant's one floating base."""
+        bases = list(plant.GetFloatingBaseBodies())
+        if len(bases) != 1:
+            raise ValueError(f"a push with no body name needs exactly one floating base, the plant has {len(bases)}")
+        return plant.get_body(bases[0])
 
     def forces_at(self, t: float) -> list[np.ndarray]:
         """Each push's force vector [N] at time ``t``."""

@@ -20,7 +20,8 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from dcm_drake.control.qp import WholeBodyQp, orientation_pd, rpy_to_rotation
 from dcm_drake.method.observer import compensated_contact_force
 from dcm_drake.method.walking_plan import GRAVITY
-from dcm_drake.robot import HUMANOID, SIDES, HumanoidInfo
+from dcm_drake.method.walking_plan import SIDES
+from dcm_drake.robot import RobotInfo, robot_info
 
 
 @dataclass
@@ -50,7 +51,8 @@ class WholeBodyControllerParams:
     pelvis_kp: float = 100.0
     pelvis_kd: float = 20.0
     pelvis_weight: float = 1.0
-    #: Torso (above the torso_yaw joint) orientation PD towards ``torso_rpy_ref``.
+    #: Orientation PD of each of the robot's ``upper_body_frames`` (e.g. the torso) towards
+    #: ``torso_rpy_ref``.
     torso_kp: float = 100.0
     torso_kd: float = 20.0
     torso_weight: float = 1.0
@@ -64,11 +66,12 @@ class WholeBodyControllerParams:
     #: Stance-foot no-slip: the sole's spatial acceleration is constrained to -stance_kd * its
     #: spatial velocity [1/s] (0 = pure rigid contact; > 0 damps residual foot motion).
     stance_kd: float = 10.0
-    #: Joint posture PD towards ``info.nominal_joint_angles``: stiffness [1/s^2], damping [1/s].
+    #: Joint posture PD towards the robot's standing joint angles: stiffness [1/s^2], damping [1/s].
     posture_kp: float = 50.0
     posture_kd: float = 14.0
-    #: Posture weight of the torso-yaw and arm joints: their only task, so it sets how much the
-    #: QP may swing the arms to help the force/orientation tasks (larger = arms stay put).
+    #: Posture weight of the joints outside the legs (torso, arms, head) that no joint group of the
+    #: robot description weights: their only task, so it sets how much the QP may swing the arms
+    #: to help the force/orientation tasks (larger = arms stay put).
     posture_weight: float = 0.1
     #: Posture weight of the leg joints: a regulariser only (feet and pelvis tasks fix the legs);
     #: larger values pull a swinging foot off its reference (0.1 left 5 mm of a 5 cm lift).
@@ -115,7 +118,8 @@ class WholeBodyController(LeafSystem):
         plant: the finalised MultibodyPlant holding the humanoid (the diagram's own plant is
             fine: the controller makes its own context for queries).
         params: gains and weights, see :class:`WholeBodyControllerParams`.
-        info: names and sole geometry of the model.
+        robot: the robot's :class:`~dcm_drake.robot.RobotInfo` (names, contact points, standing
+            pose, posture weights); default: the built-in humanoid.
         period: update period [s].
 
     Input ports:
@@ -124,10 +128,10 @@ class WholeBodyController(LeafSystem):
         the robot, e.g. the disturbance observer's ``F_hat`` (47)-(49); see below),
         ``contact_state`` (2: [left, right], 1 = in contact, 0 = swinging; > 0.5 counts as contact),
         ``foot_refs`` (20: per foot, left then right, sole origin [p(3), v(3), a(3), yaw(1)]),
-        ``torso_rpy_ref`` (3, optional, default 0: pelvis and torso roll/pitch/yaw [rad]).
+        ``torso_rpy_ref`` (3, optional, default 0: base and upper-body roll/pitch/yaw [rad]).
 
     Output ports (all served from discrete state):
-        ``joint_torques`` (19, actuator order = ``info.actuated_joint_names``) [N m],
+        ``joint_torques`` (n_u, actuator order = ``robot.actuated_joint_names``) [N m],
         ``contact_force_cmd`` (3): total contact force of the last good solve (world) [N],
         ``qp_failures`` (1): number of failed ticks so far.
 
@@ -151,7 +155,7 @@ class WholeBodyController(LeafSystem):
     """
 
     def __init__(self, plant, params: WholeBodyControllerParams = WholeBodyControllerParams(),
-                 info: HumanoidInfo = HUMANOID, period: float = 1e-3):
+                 robot: RobotInfo | None = None, period: float = 1e-3):
         super().__init__()
         if not (np.isfinite(period) and period > 0.0):
             raise ValueError(f"period must be finite and positive, got {period}")
@@ -160,22 +164,23 @@ class WholeBodyController(LeafSystem):
         params.validate()
         self._params = params
         self._plant = plant
+        info = robot if robot is not None else robot_info()
         self._info = info
         self._period = float(period)
         nq, nv, nu = plant.num_positions(), plant.num_velocities(), plant.num_actuators()
         self._nq, self._nv, self._nu = nq, nv, nu
 
         actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices()]
-        names = tuple(a.name() for a in actuators)
+        names = tuple(a.joint().name() for a in actuators)
         if names != tuple(info.actuated_joint_names):
-            raise ValueError(f"plant actuators {names} do not match "
-                             f"info.actuated_joint_names {tuple(info.actuated_joint_names)}")
+            raise ValueError(f"plant actuators (of joints {names}) do not match "
+                             f"robot.actuated_joint_names {tuple(info.actuated_joint_names)}")
         self._ctx = plant.CreateDefaultContext()
-        pelvis = None
-        for body_index in plant.GetFloatingBaseBodies():
-            pelvis = plant.get_body(body_index)
-        if pelvis is None or len(plant.GetFloatingBaseBodies()) != 1:
+        if len(plant.GetFloatingBaseBodies()) != 1:
             raise ValueError("the plant must have exactly one floating base body")
+        pelvis = plant.GetBodyByName(info.base_body)
+        if not pelvis.is_floating_base_body():
+            raise ValueError(f"robot.base_body {info.base_body} is not the plant's floating base")
         self._pelvis = pelvis
         fb = np.arange(pelvis.floating_velocities_start_in_v(),
                        pelvis.floating_velocities_start_in_v() + 6)
@@ -193,40 +198,38 @@ class WholeBodyController(LeafSystem):
             joint = plant.get_joint(i)
             if joint.num_velocities() != 1 or joint.velocity_start() in fb:
                 continue
-            if joint.name() not in info.nominal_joint_angles:
-                raise ValueError(f"info.nominal_joint_angles has no angle for joint {joint.name()}")
+            if joint.name() not in info.standing_joint_angles:
+                raise ValueError(f"robot.standing_joint_angles has no angle for joint {joint.name()}")
             self._damping[joint.velocity_start()] = joint.GetDampingVector(self._ctx)[0]
             row = v_to_row[joint.velocity_start()]
             q_index[row] = joint.position_start()
-            q_nominal[row] = info.nominal_joint_angles[joint.name()]
+            q_nominal[row] = info.standing_joint_angles[joint.name()]
         self._q_index, self._q_nominal = q_index, q_nominal
-        leg_joints = {n for side in SIDES for n in info.leg_joint_names[side]}
-        is_leg = np.zeros(len(joints), dtype=bool)
-        for i in plant.GetJointIndices():
-            joint = plant.get_joint(i)
-            if joint.num_velocities() == 1 and joint.velocity_start() in v_to_row:
-                is_leg[v_to_row[joint.velocity_start()]] = joint.name() in leg_joints
+        self._posture_weights = self._joint_posture_weights(plant, info, params, v_to_row)
 
         self._world = plant.world_frame()
         self._foot_frames, self._sole_frames, self._corners = [], [], []
         for side in SIDES:
-            self._foot_frames.append(plant.GetBodyByName(info.foot_body_names[side]).body_frame())
-            self._sole_frames.append(plant.GetFrameByName(info.sole_frame_names[side]))
-            corners = np.asarray(info.sole_corners[side], dtype=float)
+            foot = info.feet[side]
+            self._foot_frames.append(plant.GetBodyByName(foot.body).body_frame())
+            self._sole_frames.append(plant.GetFrameByName(foot.sole_frame))
+            corners = np.asarray(foot.contact_points, dtype=float)
             if corners.ndim != 2 or corners.shape[1] != 3 or corners.shape[0] < 3:
-                raise ValueError(f"info.sole_corners[{side!r}] must be (k >= 3, 3), "
+                raise ValueError(f"robot.feet[{side!r}].contact_points must be (k >= 3, 3), "
                                  f"got shape {corners.shape}")
             self._corners.append(np.ascontiguousarray(corners.T))
-        self._torso_frame = plant.GetBodyByName("torso").body_frame()
+        self._upper_frames = [plant.GetFrameByName(name) for name in info.upper_body_frames]
         self._mass = plant.CalcTotalMass(self._ctx)
         self._g_vec = np.asarray(plant.gravity_field().gravity_vector(), dtype=float)
 
         p = params
-        n_task = 3 + 3 + 6 * len(SIDES)
+        n_upper = 3 * len(self._upper_frames)
+        self._feet_row0 = 3 + n_upper  # task rows: base orientation, upper-body frames, feet
+        n_task = self._feet_row0 + 6 * len(SIDES)
         self.qp = WholeBodyQp(
             nv=nv, floating_velocity_indices=fb, actuated_velocity_indices=act_v,
             foot_velocity_indices=[
-                [plant.GetJointByName(n).velocity_start() for n in info.leg_joint_names[side]]
+                [plant.GetJointByName(n).velocity_start() for n in info.feet[side].leg_joints]
                 for side in SIDES],
             points_per_foot=[c.shape[1] for c in self._corners],
             torque_limits=p.torque_limit_fraction * self._tau_limits,
@@ -234,7 +237,7 @@ class WholeBodyController(LeafSystem):
             n_task_rows=n_task, force_sum_weight=p.force_sum_weight,
             force_regularization=p.force_regularization,
             acceleration_regularization=p.acceleration_regularization,
-            posture_weights=np.where(is_leg, p.leg_posture_weight, p.posture_weight),
+            posture_weights=self._posture_weights,
             max_iterations=int(p.max_iterations),
         )
         nc = self.qp.nc
@@ -245,27 +248,19 @@ class WholeBodyController(LeafSystem):
         self._task_rhs = np.zeros(n_task)
         self._task_w = np.zeros(n_task)
         self._task_w[0:3] = p.pelvis_weight
-        self._task_w[3:6] = p.torso_weight
+        self._task_w[3:self._feet_row0] = p.torso_weight
         self._task_J[0:3, fb[:3]] = np.eye(3)  # pelvis rows (overwritten if not trivial)
         self._x_cached = None  # bytes of the state last set in self._ctx
         self._zero3 = np.zeros(3)
         self._rpy_cached, self._R_des = None, None
         self._pelvis_rows = self._pelvis_is_world_velocity_base(fb)
-        # Torso on a revolute joint directly on the pelvis: its angular Jacobian row block is the
-        # pelvis's plus the joint axis (in world) in the joint's column, computed without queries.
-        torso_joint = None
-        for i in plant.GetJointIndices():
-            joint = plant.get_joint(i)
-            if joint.child_body().name() == "torso":
-                torso_joint = joint
-        self._torso_joint = None
-        if (self._pelvis_rows and torso_joint is not None
-                and torso_joint.type_name() == "revolute"
-                and torso_joint.parent_body().index() == pelvis.index()):
-            self._torso_joint = torso_joint
-            self._torso_v = torso_joint.velocity_start()
-            self._torso_axis_F = np.asarray(torso_joint.revolute_axis(), dtype=float)
-            self._task_J[3:6, fb[:3]] = np.eye(3)
+        # An upper-body frame of a body on a revolute joint directly on the base: its angular
+        # Jacobian row block is the base's plus the joint axis (in world) in the joint's column,
+        # computed without queries (``None``: general Jacobian queries each tick).
+        self._upper_joints = [self._joint_on_base(frame, fb) for frame in self._upper_frames]
+        for k, joint in enumerate(self._upper_joints):
+            if joint is not None:
+                self._task_J[3 + 3 * k:6 + 3 * k, fb[:3]] = np.eye(3)
         #: Last QP result (diagnostics; not part of the Drake state).
         self.last_result = None
         #: Set to a list to collect per-tick (queries, assembly, solve) times [s].
@@ -292,6 +287,11 @@ class WholeBodyController(LeafSystem):
     @property
     def params(self) -> WholeBodyControllerParams:
         return self._params
+
+    @property
+    def robot(self) -> RobotInfo:
+        """The robot this controller was built for."""
+        return self._info
 
     @property
     def mass(self) -> float:
@@ -333,6 +333,32 @@ class WholeBodyController(LeafSystem):
             discrete_state.get_mutable_vector(self._tau_index).SetFromVector(tau)
             failures = context.get_discrete_state(self._failures_index).value()[0]
             discrete_state.get_mutable_vector(self._failures_index).SetFromVector([failures + 1])
+
+    @staticmethod
+    def _joint_posture_weights(plant, info, params, v_to_row) -> np.ndarray:
+        """Posture weight per joint velocity (rows of ``v_to_row``): the robot's joint groups,
+        else ``leg_posture_weight`` for leg joints and ``posture_weight`` for the others."""
+        legs = {name for foot in info.feet.values() for name in foot.leg_joints}
+        weights = np.zeros(len(v_to_row))
+        for i in plant.GetJointIndices():
+            joint = plant.get_joint(i)
+            if joint.num_velocities() == 1 and joint.velocity_start() in v_to_row:
+                default = params.leg_posture_weight if joint.name() in legs else params.posture_weight
+                weights[v_to_row[joint.velocity_start()]] = info.posture_weights.get(joint.name(), default)
+        return weights
+
+    def _joint_on_base(self, frame, fb):
+        """``(joint, velocity index, axis in its frame)`` if ``frame`` is the body frame of a body
+        on a revolute joint directly on the (world-velocity) base, else None."""
+        plant, body = self._plant, frame.body()
+        if not (self._pelvis_rows and frame.index() == body.body_frame().index()):
+            return None
+        for i in plant.GetJointIndices():
+            joint = plant.get_joint(i)
+            if (joint.child_body().index() == body.index() and joint.type_name() == "revolute"
+                    and joint.parent_body().index() == self._pelvis.index()):
+                return joint, joint.velocity_start(), np.asarray(joint.revolute_axis(), dtype=float)
+        return None
 
     def _pelvis_is_world_velocity_base(self, fb) -> bool:
         """True if the pelvis angular velocity is v[fb[:3]] (world frame) with zero bias, as for
@@ -389,23 +415,25 @@ class WholeBodyController(LeafSystem):
             task_rhs[0:3] = orientation_pd(R, v[0:3], R_des, p.pelvis_kp, p.pelvis_kd)
         else:
             self._frame_orientation_task(pelvis, 0, v, R_des, p.pelvis_kp, p.pelvis_kd)
-        if self._torso_joint is not None:
-            # w_torso = w_pelvis + a qd (a: joint axis in world); bias = w_pelvis x a qd.
-            a = self._torso_joint.frame_on_parent().CalcRotationMatrixInWorld(ctx).matrix() \
-                @ self._torso_axis_F
+        for k, frame in enumerate(self._upper_frames):
+            row = 3 + 3 * k
+            if self._upper_joints[k] is None:
+                self._frame_orientation_task(frame, row, v, R_des, p.torso_kp, p.torso_kd)
+                continue
+            joint, v_index, axis_F = self._upper_joints[k]
+            # w_upper = w_base + a qd (a: joint axis in world); bias = w_base x a qd.
+            a = joint.frame_on_parent().CalcRotationMatrixInWorld(ctx).matrix() @ axis_F
             w_pelvis = v[0:3]
-            qd = v[self._torso_v]
-            task_J[3:6, self._torso_v] = a
-            R = plant.EvalBodyPoseInWorld(ctx, self._torso_frame.body()).rotation().matrix()
+            qd = v[v_index]
+            task_J[row:row + 3, v_index] = a
+            R = plant.EvalBodyPoseInWorld(ctx, frame.body()).rotation().matrix()
             rhs = orientation_pd(R, w_pelvis + a * qd, R_des, p.torso_kp, p.torso_kd)
             wx, wy, wz = w_pelvis.tolist()
             ax, ay, az = (a * qd).tolist()
             rhs[0] -= wy * az - wz * ay
             rhs[1] -= wz * ax - wx * az
             rhs[2] -= wx * ay - wy * ax
-            task_rhs[3:6] = rhs
-        else:
-            self._frame_orientation_task(self._torso_frame, 3, v, R_des, p.torso_kp, p.torso_kd)
+            task_rhs[row:row + 3] = rhs
 
         # Feet: contact point Jacobians, sole Jacobians / bias / pose.
         Jc, foot_J, foot_rhs = self._Jc, self._foot_J, self._foot_rhs
@@ -422,7 +450,7 @@ class WholeBodyController(LeafSystem):
             V = J @ v
             r0 = 6 * i
             foot_J[r0:r0 + 6] = J
-            t0_ = 6 + r0
+            t0_ = self._feet_row0 + r0
             if contact[i]:
                 foot_rhs[r0:r0 + 6] = -p.stance_kd * V - bias
                 task_w[t0_:t0_ + 6] = 0.0
