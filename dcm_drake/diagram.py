@@ -38,7 +38,7 @@ from dcm_drake.method.walking_plan import (
     plan_walk,
 )
 from dcm_drake.robot import RobotInfo, build_robot_plant
-from dcm_drake.scenarios import GRAVITY, Scenario
+from dcm_drake.scenarios import GRAVITY, Scenario, resolve_for_robot
 from dcm_drake.systems.disturbance_observer import DisturbanceObserver
 from dcm_drake.systems.centroidal import CentroidalStateEstimator
 from dcm_drake.systems.dcm_tracking import DcmTrackingController
@@ -71,21 +71,14 @@ def standing_plan(feet: dict, dz_vrp: float, duration_s: float = 1.0) -> Walking
     return WalkingPlan(trajectory, (), dict(feet), dict(feet), schedule, GaitTiming(), dz_vrp)
 
 
-def vrp_height(scenario: Scenario, robot: RobotInfo) -> float:
-    """``dz_vrp`` [m]: the scenario's, else the robot's standing CoM height."""
-    return scenario.controller.dz_vrp if scenario.controller.dz_vrp is not None else robot.com_height
-
-
 def make_walking_plan(scenario: Scenario, feet: dict, robot: RobotInfo) -> WalkingPlan:
     """The scenario's :class:`WalkingPlan`, starting from where the feet stand.
 
     The footsteps follow :func:`plan_walk` from the middle of the feet with the scenario's step
     length and width (unset: the robot's), checked against the robot's reach; the plan itself
     starts from the feet where they really stand."""
-    walking, dz_vrp = scenario.walking, vrp_height(scenario, robot)
-    description = robot.description
-    step_length = walking.step_length if walking.step_length is not None else description.step_length_m
-    step_width = walking.step_width if walking.step_width is not None else robot.step_width
+    scenario = resolve_for_robot(scenario)
+    walking, dz_vrp, limits = scenario.walking, scenario.controller.dz_vrp, robot.description.reach
     if walking.n_steps == 0:
         return standing_plan(feet, dz_vrp)
     timing = GaitTiming(
@@ -93,8 +86,8 @@ def make_walking_plan(scenario: Scenario, feet: dict, robot: RobotInfo) -> Walki
     )
     pattern = plan_walk(
         walking.n_steps,
-        step_length=step_length,
-        step_width=step_width,
+        step_length=walking.step_length,
+        step_width=walking.step_width,
         step_height=walking.step_height,
         turn_per_step=walking.turn_per_step,
         lateral_step=walking.lateral_step,
@@ -105,11 +98,11 @@ def make_walking_plan(scenario: Scenario, feet: dict, robot: RobotInfo) -> Walki
         start_position=0.5 * (feet["left"].position + feet["right"].position),
         start_yaw=0.5 * (feet["left"].yaw + feet["right"].yaw),
         ss_vrp_travel=walking.ss_vrp_travel,
-        limits=description.reach,
+        limits=limits,
     )
     return plan_from_footsteps(
         pattern.footsteps, feet["left"], feet["right"], timing, dz_vrp, walking.order, walking.ss_vrp_travel,
-        limits=description.reach,
+        limits=limits,
     )
 
 
@@ -153,16 +146,15 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
         meshcat: a ``pydrake.geometry.Meshcat`` to visualise in (None: no visualisation).
         plant_config: overrides :func:`dcm_drake.robot.make_plant_config`.
     """
+    scenario = resolve_for_robot(scenario)  # fills what it leaves to the robot
     scenario.validate()
     builder = DiagramBuilder()
     made = build_robot_plant(builder, scenario.robot, plant_config, scenario.friction, scenario.terrain)
     plant, scene_graph, robot = made.plant, made.scene_graph, made.info
 
-    b = float(np.sqrt(vrp_height(scenario, robot) / GRAVITY))
+    b = scenario.controller.b
     plan = make_walking_plan(scenario, initial_feet(plant, made.q0, robot), robot)
-    apex = scenario.walking.swing_apex_m
-    swing = SwingParams(apex if apex is not None else robot.description.swing_apex_m,
-                        scenario.walking.swing_lift_s, scenario.walking.swing_land_s)
+    swing = SwingParams(scenario.walking.swing_apex_m, scenario.walking.swing_lift_s, scenario.walking.swing_land_s)
     planner = builder.AddNamedSystem(
         "planner", DcmPlanner(plan, swing, period=CONTROL_PERIOD, start_time_s=scenario.walking.start_s)
     )

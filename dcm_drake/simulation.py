@@ -12,7 +12,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from dcm_drake.diagram import CONTROL_PERIOD, build_walking_diagram
 from dcm_drake.robot import RobotInfo
-from dcm_drake.scenarios import Scenario
+from dcm_drake.scenarios import Scenario, resolve_for_robot
 
 LOGGED_PORTS = (
     "plant_state",
@@ -184,6 +184,7 @@ def simulate(
         record: with ``meshcat``, record the run as a Meshcat animation (``meshcat.StaticHtml()``
             then gives a self-contained HTML file of it).
     """
+    scenario = resolve_for_robot(scenario)  # the result reports the values it ran with
     duration = scenario.duration_s if duration_s is None else float(duration_s)
     builder = DiagramBuilder()
     walking = builder.AddNamedSystem("walking", build_walking_diagram(scenario, meshcat))

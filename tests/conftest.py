@@ -43,15 +43,30 @@ def worst_jump(signal, window, floor, half_width=10):
 
 
 class ScenarioRuns:
-    """Simulates each built-in scenario once, on first use (a module-scoped fixture holds one)."""
+    """Simulates each built-in scenario once per robot, on first use (a module-scoped fixture
+    holds one)."""
 
     def __init__(self):
         self._results = {}
 
-    def __call__(self, name):
-        if name not in self._results:
+    def __call__(self, name, robot=None):
+        if (name, robot) not in self._results:
             from dcm_drake.scenarios import load_scenario
             from dcm_drake.simulation import simulate
 
-            self._results[name] = simulate(load_scenario(name))
-        return self._results[name]
+            self._results[name, robot] = simulate(load_scenario(name, robot=robot))
+        return self._results[name, robot]
+
+
+def needs_robot_data():
+    """Skip marker for tests of the robots from example-robot-data (the ``robots`` extra)."""
+    import importlib.metadata
+
+    import pytest
+
+    try:
+        importlib.metadata.distribution("example-robot-data")
+        missing = False
+    except importlib.metadata.PackageNotFoundError:
+        missing = True
+    return pytest.mark.skipif(missing, reason="example-robot-data is not installed (pip install 'dcm_drake[robots]')")

@@ -6,7 +6,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 import dcm_drake
 from dcm_drake.robot import build_plant, standing_positions
-from dcm_drake.scenarios import Push, Scenario
+from dcm_drake.scenarios import Push, Scenario, resolve_for_robot
 from dcm_drake.systems.centroidal import CentroidalStateEstimator
 from dcm_drake.systems.dcm_tracking import DcmTrackingController
 from dcm_drake.systems.pushes import ExternalPushes
@@ -83,7 +83,7 @@ def test_default_vrp_height_is_the_models_standing_com_height(plant_and_q0):
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q0)
     com_height = plant.CalcCenterOfMassPositionInWorld(context)[2]
-    assert Scenario().controller.dz_vrp == pytest.approx(com_height, abs=1e-3)
+    assert resolve_for_robot(Scenario()).controller.dz_vrp == pytest.approx(com_height, abs=1e-12)
 
 
 def test_simulations_are_deterministic():

@@ -28,7 +28,7 @@ def test_stand_tug_leans_back_and_estimates_the_pull():
     error = estimate_error(result, hold)
     assert error.max() < 0.10, error.max()
     # pulled forward (+x), the robot leans back: its CoM goes behind its feet by ~(b^2/m) F ...
-    b2_over_m = result.scenario.controller.b ** 2 / 75.6
+    b2_over_m = result.scenario.controller.b ** 2 / result.robot.mass
     com = result.logs["com"][hold]
     np.testing.assert_allclose(com[:, 0], -b2_over_m * applied[:, 0], atol=0.03)
     assert com[:, 0].max() < -0.1

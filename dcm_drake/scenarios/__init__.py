@@ -119,6 +119,13 @@ class ControllerConfig:
     whole_body: WholeBodyControllerParams = dataclasses.field(default_factory=WholeBodyControllerParams)
     observer_gain: float = 10.0
 
+    @property
+    def b(self) -> float:
+        """sqrt(dz_vrp / g) [s] (resolve the scenario for its robot first if dz_vrp is unset)."""
+        if self.dz_vrp is None:
+            raise ValueError("controller.dz_vrp is unset: resolve the scenario for its robot (resolve_for_robot)")
+        return math.sqrt(self.dz_vrp / GRAVITY)
+
 
 @dataclasses.dataclass
 class StepAdjusterConfig:
@@ -260,7 +267,21 @@ def resolve_for_robot(scenario: Scenario, robot: Optional[str] = None) -> Scenar
     for push in resolved.pushes:
         if push.force_per_kg:
             push.force_N = [info.mass * f for f in push.force_per_kg]
+    _fill_from_robot(resolved, info)
     return resolved
+
+
+def _fill_from_robot(scenario: Scenario, info) -> None:
+    """What the scenario leaves unset (None), from the robot: nominal gait sizes, ``dz_vrp``."""
+    walking, description = scenario.walking, info.description
+    if walking.step_length is None:
+        walking.step_length = description.step_length_m
+    if walking.step_width is None:
+        walking.step_width = info.step_width
+    if walking.swing_apex_m is None:
+        walking.swing_apex_m = description.swing_apex_m
+    if scenario.controller.dz_vrp is None:
+        scenario.controller.dz_vrp = info.com_height
 
 
 def _scale(scenario: Scenario, length: float, mass: float) -> None:
