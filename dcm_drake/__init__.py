@@ -6,6 +6,7 @@ The pure method (numpy only) lives in :mod:`dcm_drake.method`; the Drake systems
 :mod:`dcm_drake.systems` are imported lazily, so the method can be used without loading Drake.
 """
 
+from dcm_drake._version import __version__
 from dcm_drake.method.preview import DcmTrajectory
 from dcm_drake.method.walking_plan import (
     ContactPhase,

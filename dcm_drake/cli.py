@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from dcm_drake._version import __version__
+
 
 def _progress(stream):
     start = time.perf_counter()
@@ -88,6 +90,7 @@ def run(args) -> int:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m dcm_drake", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
     run_parser = commands.add_parser("run", help="simulate a scenario")
     run_parser.add_argument("scenario", help="built-in scenario name or YAML file")

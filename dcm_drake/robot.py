@@ -29,7 +29,9 @@ from pydrake.multibody.plant import (
 )
 from pydrake.multibody.tree import ModelInstanceIndex
 
-MODEL_PATH = Path(__file__).resolve().parents[1] / "models" / "humanoid.urdf"
+from dcm_drake.resources import model_path
+
+MODEL_PATH = model_path("humanoid.urdf")  # from the installed package (dcm_drake/resources.py)
 
 # Contact material of the sole spheres, repeated here for the ground (tests check they match the
 # URDF). Drake combines two point-contact stiffnesses in series, so the sole/ground pair sees
