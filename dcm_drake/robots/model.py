@@ -35,7 +35,7 @@ from pydrake.multibody.tree import FixedOffsetFrame
 
 from dcm_drake.robots import RobotDescription
 from dcm_drake.robots.checks import require_body
-from dcm_drake.robots.paths import cache_dir
+from dcm_drake.resources import cache_dir
 
 # Drake's URDF parser matches "drake:..." tag names literally: keep the prefix when re-serialising.
 ET.register_namespace("drake", "http://drake.mit.edu")

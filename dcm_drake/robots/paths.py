@@ -1,22 +1,11 @@
-"""Where a description's files are: ``package://`` URLs, package-map locations, the cache."""
+"""Where a description's files are: ``package://`` URLs and package-map locations."""
 
 from __future__ import annotations
 
 import importlib.metadata
-import importlib.util
-import os
 from pathlib import Path
 
-#: Environment variable naming the run-time cache directory (converted meshes).
-CACHE_ENV = "DCM_DRAKE_CACHE_DIR"
-
-
-def cache_dir() -> Path:
-    """``$DCM_DRAKE_CACHE_DIR``, else ``$XDG_CACHE_HOME/dcm_drake``, else ``~/.cache/dcm_drake``."""
-    if os.environ.get(CACHE_ENV):
-        return Path(os.environ[CACHE_ENV])
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "dcm_drake"
+from dcm_drake.resources import data_dir
 
 
 def package_location(name: str, description) -> Path:
@@ -39,17 +28,7 @@ def package_location(name: str, description) -> Path:
             ) from None
         path = Path(root.locate_file(inner))
     elif location.startswith("module:"):
-        module = location[len("module:"):]
-        try:
-            spec = importlib.util.find_spec(module)
-        except ModuleNotFoundError:
-            spec = None
-        if spec is None or not spec.submodule_search_locations:
-            raise FileNotFoundError(
-                f"robot description {description.name}: package_map {name!r} names the Python "
-                f"package {module!r}, which cannot be imported"
-            )
-        path = Path(list(spec.submodule_search_locations)[0])
+        path = data_dir(location[len("module:"):])
     else:
         path = Path(description.base_dir or ".") / location
     if not path.is_dir():
