@@ -25,14 +25,16 @@ feet:
 upper_body_frames: [torso_link]
 standing:
   joint_angles:
-    # A slight knee bend; hip + knee + ankle pitch = 0 keeps the soles level, and the hip/ankle
-    # split puts the CoM over the middle of the soles.
-    left_hip_pitch_joint: -0.2318
-    right_hip_pitch_joint: -0.2318
-    left_knee_joint: 0.5
-    right_knee_joint: 0.5
-    left_ankle_pitch_joint: -0.2682
-    right_ankle_pitch_joint: -0.2682
+    # Knees bent 1.0 rad: hip-to-ankle is 88 % of the stretched leg, as for our humanoid (with
+    # 0.5 rad, 97 %, the stance knee hit its stop at the end of each step and the robot fell).
+    # hip + knee + ankle pitch = 0 keeps the soles level; the hip/ankle split puts the CoM over
+    # the middle of the soles.
+    left_hip_pitch_joint: -0.4959
+    right_hip_pitch_joint: -0.4959
+    left_knee_joint: 1.0
+    right_knee_joint: 1.0
+    left_ankle_pitch_joint: -0.5041
+    right_ankle_pitch_joint: -0.5041
     left_shoulder_roll_joint: 0.2
     right_shoulder_roll_joint: -0.2
     left_elbow_joint: 0.6
