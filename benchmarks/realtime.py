@@ -5,7 +5,7 @@ the loop): the ratio shows what our planner + DCM law + whole-body QP cost on to
 contact simulation. Also prints the whole-body controller's and the planner's median tick cost,
 timed on fresh states along the simulation.
 
-    python benchmarks/realtime.py [--seconds 3] [--scenarios stand]
+    python benchmarks/realtime.py [--robot humanoid] [--seconds 3] [--scenarios stand]
 """
 
 import argparse
@@ -48,16 +48,17 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=3.0, help="simulated seconds per run")
     parser.add_argument("--scenarios", nargs="+", default=["stand", "walk_forward"])
+    parser.add_argument("--robot", default="humanoid", help="built-in robot name or description YAML")
     args = parser.parse_args()
 
-    pd, plant, _, q0 = pd_standing_diagram()
+    pd, plant, _, q0 = pd_standing_diagram(args.robot)
     base, _ = wall_per_sim_second(
         pd, args.seconds, lambda ctx: plant.SetPositions(plant.GetMyContextFromRoot(ctx), q0)
     )
-    print(f"wall time per simulated second ({args.seconds:g} s simulated each):")
+    print(f"{args.robot}: wall time per simulated second ({args.seconds:g} s simulated each):")
     print(f"  {'bare plant + C++ joint PD':28s} {base:7.3f} s   real-time factor {1 / base:5.2f}x   (baseline)")
     for name in args.scenarios:
-        diagram = build_walking_diagram(load_scenario(name))
+        diagram = build_walking_diagram(load_scenario(name, robot=args.robot))
         cost, simulator = wall_per_sim_second(diagram, args.seconds)
         print(f"  {name:28s} {cost:7.3f} s   real-time factor {1 / cost:5.2f}x   {cost / base:5.2f}x the baseline")
         walking = diagram

@@ -27,7 +27,7 @@ from dcm_drake.systems.whole_body_controller import (
     WholeBodyControllerParams,
 )
 
-PARAMS = WholeBodyControllerParams()
+PARAMS = WholeBodyControllerParams(b=math.sqrt(0.94 / 9.81))  # the tests' own DCM law uses the same b
 
 
 # ---------------------------------------------------------------------------------------------
@@ -253,8 +253,8 @@ def test_bad_arguments_raise():
         WholeBodyController(plant, replace(PARAMS, swing_kp=-1.0))
     with pytest.raises(ValueError, match="torque_limit_fraction"):
         WholeBodyController(plant, replace(PARAMS, torque_limit_fraction=1.5))
-    with pytest.raises(ValueError, match="b must be > 0"):
-        WholeBodyController(plant, replace(PARAMS, b=0.0))
+    with pytest.raises(ValueError, match="b must be >= 0"):
+        WholeBodyController(plant, replace(PARAMS, b=-1.0))
     with pytest.raises(ValueError, match="pelvis_weight must be finite"):
         WholeBodyController(plant, replace(PARAMS, pelvis_weight=float("nan")))
     info = replace(HUMANOID, actuated_joint_names=HUMANOID.actuated_joint_names[:-1])
@@ -268,7 +268,7 @@ def test_bad_arguments_raise():
 def test_params_load_from_yaml():
     from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
     loaded = yaml_load_typed(schema=WholeBodyControllerParams, data="swing_kp: 300.0\n")
-    assert loaded.swing_kp == 300.0 and loaded.b == PARAMS.b
+    assert loaded.swing_kp == 300.0 and loaded.b == WholeBodyControllerParams().b
     assert yaml_load_typed(schema=WholeBodyControllerParams,
                            data=yaml_dump_typed(PARAMS)) == PARAMS
 
@@ -537,4 +537,4 @@ def test_perturbation_force_and_vrp_shift_the_force_sum():
     assert np.abs(r.vdot).max() < 0.01, np.abs(r.vdot).max()
     # VRP 1 cm behind the CoM: F = (m / b^2) * 0.01 m forward.
     r = c.solve_qp(x, com - [0.01, 0.0, 0.0], np.zeros(3), [True, True], refs, np.zeros(3))
-    np.testing.assert_allclose(r.force_sum[0], c.mass / PARAMS.b**2 * 0.01, rtol=1e-3)
+    np.testing.assert_allclose(r.force_sum[0], c.mass / c.params.b**2 * 0.01, rtol=1e-3)

@@ -29,17 +29,17 @@ class Push:
         start_s: when the push starts [s, simulation time].
         duration_s: how long it lasts, ramps included [s].
         force_N: the force at full strength, world frame [N].
+        ramp_s: linear ramp up at the start and down at the end [s] (0: a step).
         force_per_kg: instead of ``force_N``: the force per kg of the robot's mass [N/kg]
             (``force_N`` is then set from it when the scenario is resolved for a robot).
-        ramp_s: linear ramp up at the start and down at the end [s] (0: a step).
     """
 
     body: str = ""
     start_s: float = 1.0
     duration_s: float = 0.1
     force_N: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
-    force_per_kg: List[float] = dataclasses.field(default_factory=list)
     ramp_s: float = 0.0
+    force_per_kg: List[float] = dataclasses.field(default_factory=list)
 
     def validate(self) -> None:
         values = (self.start_s, self.duration_s, self.ramp_s, *self.force_N, *self.force_per_kg)

@@ -11,7 +11,7 @@ were computed from.
 
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
@@ -32,9 +32,10 @@ class WholeBodyControllerParams:
     their ratios matter; the force-sum task dominates so the CoM follows the DCM law first.
     """
 
-    #: DCM time constant b = sqrt(z_com / g) [s]. MUST equal the b of the DCM law feeding
-    #: ``vrp_cmd``: the desired CoM force is (m / b^2)(x - vrp_cmd).
-    b: float = math.sqrt(0.94 / GRAVITY)
+    #: DCM time constant b = sqrt(dz_vrp / g) [s]. MUST equal the b of the DCM law feeding
+    #: ``vrp_cmd``: the desired CoM force is (m / b^2)(x - vrp_cmd). 0: from the robot's standing
+    #: CoM height (the diagram sets the scenario's).
+    b: float = 0.0
     #: Friction coefficient of the QP's linearised pyramid [-]. Below the simulated 1.0 so the
     #: commanded forces keep a margin against slipping; smaller = less tangential force allowed.
     friction_coefficient: float = 0.7
@@ -95,7 +96,7 @@ class WholeBodyControllerParams:
                 raise ValueError(f"WholeBodyControllerParams.{name} must be finite, got {value}")
             if value < 0:
                 raise ValueError(f"WholeBodyControllerParams.{name} must be >= 0, got {value}")
-        for name in ("b", "friction_coefficient", "force_sum_weight", "force_regularization",
+        for name in ("friction_coefficient", "force_sum_weight", "force_regularization",
                      "acceleration_regularization", "torque_limit_fraction"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"WholeBodyControllerParams.{name} must be > 0, "
@@ -162,9 +163,11 @@ class WholeBodyController(LeafSystem):
         if not plant.is_finalized():
             raise ValueError("plant must be finalized")
         params.validate()
+        info = robot if robot is not None else robot_info()
+        if params.b == 0.0:
+            params = replace(params, b=math.sqrt(info.com_height / GRAVITY))
         self._params = params
         self._plant = plant
-        info = robot if robot is not None else robot_info()
         self._info = info
         self._period = float(period)
         nq, nv, nu = plant.num_positions(), plant.num_velocities(), plant.num_actuators()
