@@ -17,7 +17,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
-from dcm_drake.control.qp import rotation_log, rpy_to_rotation
+from conftest import needs_robot_data
+
+from dcm_drake.control.qp import WholeBodyQp, rotation_log, rpy_to_rotation
 from dcm_drake.method.walking_plan import SIDES
 from dcm_drake.robot import build_plant, robot_info, standing_positions
 
@@ -122,15 +124,15 @@ class Push(LeafSystem):
         output.set_value([push])
 
 
-def standing_reference():
-    """(plant, instance, q0, CoM, sole positions) of the nominal stance."""
+def standing_reference(robot="humanoid"):
+    """(plant, instance, q0, CoM, sole positions) of the robot's standing pose."""
     builder = DiagramBuilder()
-    plant, _, instance = build_plant(builder)
-    q0 = standing_positions(plant, instance)
+    plant, _, instance = build_plant(builder, robot=robot)
+    q0 = standing_positions(plant, instance, robot_info(robot))
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q0)
     com = plant.CalcCenterOfMassPositionInWorld(context)
-    soles = np.array([plant.GetFrameByName(HUMANOID.feet[s].sole_frame)
+    soles = np.array([plant.GetFrameByName(robot_info(robot).feet[s].sole_frame)
                       .CalcPoseInWorld(context).translation() for s in SIDES])
     return plant, instance, q0, com, soles
 
@@ -345,11 +347,29 @@ def test_static_standing_single_update():
     assert np.max(np.abs(residual)) < 1e-6
 
 
-def test_reduced_qp_matches_full_qp():
-    """The eliminated QP gives the optimum of the full (f, vdot) problem, solved here directly."""
+@pytest.mark.parametrize("robot, left_pyramid", [
+    ("humanoid", None),
+    ("humanoid", (0.4, 12.0)),  # the left foot's own friction margin and minimum normal force
+    pytest.param("g1", None, marks=needs_robot_data()),  # off-centre, non-rectangular points
+    pytest.param("talos", None, marks=needs_robot_data()),
+])
+def test_reduced_qp_matches_full_qp(robot, left_pyramid):
+    """The eliminated QP gives the optimum of the full (f, vdot) problem, solved here directly,
+    for each robot's contacts (each with its own points, friction margin, minimum normal force)."""
     import daqp
-    plant, instance, q0, com, soles = standing_reference()
-    c = WholeBodyController(plant)
+    plant, instance, q0, com, soles = standing_reference(robot)
+    c = WholeBodyController(plant, PARAMS, robot=robot_info(robot))
+    if left_pyramid is not None:
+        mu, f_min = left_pyramid
+        c.contacts = (replace(c.contacts[0], friction_coefficient=mu, min_normal_force=f_min), c.contacts[1])
+        c.qp = WholeBodyQp(nv=c.qp.nv, floating_velocity_indices=c.qp.fb, actuated_velocity_indices=c.qp.act,
+                           contacts=c.contacts, torque_limits=c.qp.tau_limits, n_task_rows=c.qp.n_task,
+                           force_sum_weight=PARAMS.force_sum_weight, force_regularization=PARAMS.force_regularization,
+                           acceleration_regularization=PARAMS.acceleration_regularization,
+                           posture_weights=c.qp._posture_w, max_iterations=PARAMS.max_iterations,
+                           position_limits=(c.qp.q_lower, c.qp.q_upper),
+                           limit_horizon_s=PARAMS.joint_limit_horizon_s)
+    foot_of_point = np.repeat(np.arange(2), [contact.n_points for contact in c.contacts])
     rng = np.random.default_rng(3)
     x = np.r_[q0, 0.05 * rng.standard_normal(plant.num_velocities())]
     x[7:plant.num_positions()] += 0.02 * rng.standard_normal(plant.num_positions() - 7)
@@ -387,18 +407,29 @@ def test_reduced_qp_matches_full_qp():
                     add(np.r_[np.zeros(nf), c._foot_J[6 * foot + k]], b, b)
         for j, (vi, lim) in enumerate(zip(qp.act, qp.tau_limits)):
             add(np.r_[-c._Jc[:, vi], M[vi]], -lim - h[vi], lim - h[vi])
+        # Joint limits on the joints no stance foot fixes: vdot within 2 (q_lim - q - h v) / h^2.
+        fixed = {vi for foot in range(2) if contact[foot] for vi in c.contacts[foot].velocity_indices}
+        hz = PARAMS.joint_limit_horizon_s
+        for j, vi in enumerate(qp.joints):
+            if vi in fixed:
+                continue
+            drift = x[c._q_index[j]] + hz * v[vi]
+            upper = 2.0 / hz**2 * (qp.q_upper[j] - drift)
+            lower = min(2.0 / hz**2 * (qp.q_lower[j] - drift), upper)
+            add(np.r_[np.zeros(nf), np.eye(nv)[vi]], max(lower, -1e30), min(upper, 1e30))
         for p in range(qp.nc):
             for axis in (0, 1):
                 for sign in (1.0, -1.0):
                     row = np.zeros(nf + nv)
-                    row[3 * p + axis], row[3 * p + 2] = sign, -PARAMS.friction_coefficient
+                    row[3 * p + axis] = sign
+                    row[3 * p + 2] = -c.contacts[foot_of_point[p]].friction_coefficient
                     add(row, -1e30, 0.0)
         n_eq_rows = 6 + 6 * sum(contact)
         bl_s = np.full(nf, -1e30)
         bu_s = np.full(nf, 1e30)
         for p in range(qp.nc):
-            if contact[p // 4]:
-                bl_s[3 * p + 2] = PARAMS.min_normal_force
+            if contact[foot_of_point[p]]:
+                bl_s[3 * p + 2] = c.contacts[foot_of_point[p]].min_normal_force
             else:
                 bl_s[3 * p:3 * p + 3] = bu_s[3 * p:3 * p + 3] = 0.0
         sense = np.zeros(nf + len(rows), dtype=np.int32)

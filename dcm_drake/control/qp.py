@@ -49,6 +49,35 @@ def _as_slice(indices):
     return indices
 
 
+@dataclass(frozen=True)
+class ContactSurface:
+    """One contact of the robot with the world (a foot): its points and their friction pyramid.
+
+    Args:
+        n_points: number of contact points (their 3-D forces are QP variables, in this order).
+        velocity_indices: velocity indices of the joints between the floating base and this
+            contact (a stance contact's no-slip rows fix them; 6 for the reduced form).
+        friction_coefficient: mu of each point's linearised pyramid (below the real friction: a
+            margin against slipping).
+        min_normal_force: lower bound of each point's normal force when in contact [N].
+    """
+
+    n_points: int
+    velocity_indices: tuple
+    friction_coefficient: float
+    min_normal_force: float
+
+    def validate(self, index: int) -> None:
+        if self.n_points < 3:
+            raise ValueError(f"contact {index} needs at least 3 points, got {self.n_points}")
+        if len(self.velocity_indices) != 6:
+            raise ValueError(f"contact {index} needs 6 velocity indices (a 6-DoF leg), got {len(self.velocity_indices)}")
+        if not (self.friction_coefficient > 0.0):
+            raise ValueError(f"contact {index}: friction_coefficient must be positive, got {self.friction_coefficient}")
+        if not (self.min_normal_force >= 0.0):
+            raise ValueError(f"contact {index}: min_normal_force must be >= 0, got {self.min_normal_force}")
+
+
 @dataclass
 class QpResult:
     """One solve's outcome. On failure ``vdot``, ``forces`` and ``tau`` hold NaN."""
@@ -73,6 +102,8 @@ class _Configuration:
         stance = [i for i, c in enumerate(contact) if c]
         self.stance = stance
         points = [p for i in stance for p in qp.foot_points[i]]
+        mu = [qp.contacts[i].friction_coefficient for i in stance for _ in qp.foot_points[i]]
+        f_min = [qp.contacts[i].min_normal_force for i in stance for _ in qp.foot_points[i]]
         self.nfs = nfs = 3 * len(points)
         self.f_cols = _as_slice([3 * p + k for p in points for k in range(3)])
         self.eq_foot_rows = _as_slice([6 * i + k for i in stance for k in range(6)])
@@ -101,13 +132,20 @@ class _Configuration:
         for i in range(n_pts):
             for k, (axis, sign) in enumerate(((0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0))):
                 self.A[4 * i + k, 3 * i + axis] = sign
-                self.A[4 * i + k, 3 * i + 2] = -qp.mu
-        m = nfs + len(self.A)
+                self.A[4 * i + k, 3 * i + 2] = -mu[i]
+        # Simple bounds (DAQP: on the first len(bu) - rows(A) variables): the forces' f_z, and with
+        # joint limits the free joints' accelerations (z[nfs:] = vdot[o]).
+        limited = qp.limited_joint_mask[np.searchsorted(qp.joints, self.o)] if qp.has_limits else np.zeros(0, bool)
+        n_simple = nz if limited.any() else nfs
+        #: Rows of z bounded by a joint limit, and their positions in ``qp.joints``.
+        self.z_limited = nfs + np.flatnonzero(limited)
+        self.j_limited = np.searchsorted(qp.joints, self.o[limited])
+        m = n_simple + len(self.A)
         self.bu = np.full(m, INF)
         self.bl = np.full(m, -INF)
-        self.bl[2:nfs:3] = qp.f_min
-        self.bu[nfs:nfs + n_fric] = 0.0
-        self.b_tau = slice(nfs + n_fric, m)
+        self.bl[2:nfs:3] = f_min
+        self.bu[n_simple:n_simple + n_fric] = 0.0
+        self.b_tau = slice(n_simple + n_fric, m)
         self.H = np.zeros((nz, nz))
         self.g = np.zeros(nz)
         self.model = daqp.Model()
@@ -121,17 +159,19 @@ class WholeBodyQp:
         nv: number of generalised velocities.
         floating_velocity_indices: indices of the unactuated (floating-base) velocity rows.
         actuated_velocity_indices: velocity index of each actuator, in actuator order.
-        foot_velocity_indices: per foot, the velocity indices of the joints between the floating
-            base and that foot (a stance foot's no-slip rows fix them).
-        points_per_foot: number of contact points of each foot (force variables are grouped foot
-            by foot in this order).
+        contacts: one :class:`ContactSurface` per foot (force variables are grouped contact by
+            contact in this order).
         torque_limits: symmetric bound per actuator [N m] (already scaled by any margin).
-        friction_coefficient: mu of the linearised pyramid.
-        min_normal_force: lower bound of f_z at each point of a stance foot [N].
         n_task_rows: number of stacked acceleration task rows passed to :meth:`solve`.
         force_sum_weight, force_regularization, acceleration_regularization: cost weights.
         posture_weights: weight per joint velocity (length ``nv - len(floating)``), ordered as the
             velocity vector without the floating rows.
+        position_limits: optional ``(lower, upper)`` joint positions [rad or m] in the same order
+            (infinite: none). The accelerations of the joints no stance foot fixes (swing leg,
+            upper body) are then bounded so that, held for ``limit_horizon_s``, they stop the joint
+            before the limit: ``vdot <= 2 (q_max - q - h v) / h^2`` (and likewise below). Stance
+            leg joints follow the base and are not bounded (the bound could make the QP infeasible).
+        limit_horizon_s: that horizon ``h`` [s].
         max_iterations: DAQP iteration limit.
     """
 
@@ -140,17 +180,16 @@ class WholeBodyQp:
         nv: int,
         floating_velocity_indices,
         actuated_velocity_indices,
-        foot_velocity_indices,
-        points_per_foot,
+        contacts,
         torque_limits,
-        friction_coefficient: float,
-        min_normal_force: float,
         n_task_rows: int,
         force_sum_weight: float,
         force_regularization: float,
         acceleration_regularization: float,
         posture_weights,
         max_iterations: int = 1000,
+        position_limits=None,
+        limit_horizon_s: float = 0.05,
     ):
         self.nv = int(nv)
         self.fb = np.asarray(floating_velocity_indices, dtype=int)
@@ -158,15 +197,12 @@ class WholeBodyQp:
         self.act = np.asarray(actuated_velocity_indices, dtype=int)
         self.n_act = len(self.act)
         self.joints = np.setdiff1d(np.arange(self.nv), self.fb)
-        self.foot_velocities = [np.asarray(v, dtype=int) for v in foot_velocity_indices]
-        self.points_per_foot = tuple(int(n) for n in points_per_foot)
+        self.contacts = tuple(contacts)
+        for i, contact in enumerate(self.contacts):
+            contact.validate(i)
+        self.foot_velocities = [np.asarray(c.velocity_indices, dtype=int) for c in self.contacts]
+        self.points_per_foot = tuple(int(c.n_points) for c in self.contacts)
         self.n_feet = len(self.points_per_foot)
-        if len(self.foot_velocities) != self.n_feet:
-            raise ValueError(f"{len(self.foot_velocities)} foot_velocity_indices for "
-                             f"{self.n_feet} feet")
-        for i, idx in enumerate(self.foot_velocities):
-            if len(idx) != 6:
-                raise ValueError(f"foot {i} needs 6 velocity indices (a 6-DoF leg), got {len(idx)}")
         starts = np.cumsum((0,) + self.points_per_foot)
         self.foot_points = [list(range(starts[i], starts[i + 1])) for i in range(self.n_feet)]
         self.nc = int(starts[-1])
@@ -182,20 +218,24 @@ class WholeBodyQp:
             raise ValueError(
                 f"posture_weights has shape {posture_weights.shape}, expected {self.joints.shape}"
             )
-        if not (friction_coefficient > 0.0):
-            raise ValueError(f"friction_coefficient must be positive, got {friction_coefficient}")
-        if not (min_normal_force >= 0.0):
-            raise ValueError(f"min_normal_force must be >= 0, got {min_normal_force}")
         if not (force_regularization > 0.0 and acceleration_regularization > 0.0):
             raise ValueError("force_regularization and acceleration_regularization must be > 0 "
                              "(they make the QP Hessian positive definite)")
         self.tau_limits = torque_limits
-        self.mu = float(friction_coefficient)
-        self.f_min = float(min_normal_force)
         self.w_force_sum = float(force_sum_weight)
         self.w_force_reg = float(force_regularization)
         self.max_iterations = int(max_iterations)
         self._posture_w = posture_weights
+        self.has_limits = position_limits is not None
+        if self.has_limits:
+            lower, upper = (np.asarray(v, dtype=float) for v in position_limits)
+            if lower.shape != self.joints.shape or upper.shape != self.joints.shape or np.any(lower > upper):
+                raise ValueError(f"position_limits must be two arrays of shape {self.joints.shape} with lower <= upper")
+            if not (limit_horizon_s > 0.0):
+                raise ValueError(f"limit_horizon_s must be positive, got {limit_horizon_s}")
+            self.q_lower, self.q_upper = lower, upper
+            self.limited_joint_mask = np.isfinite(lower) | np.isfinite(upper)
+            self.limit_horizon = float(limit_horizon_s)
         self._H_vv_const = acceleration_regularization * np.eye(self.nv)
         self._H_vv_const[self.joints, self.joints] += posture_weights
         self._H_vv = np.zeros((self.nv, self.nv))
@@ -224,6 +264,8 @@ class WholeBodyQp:
         task_w: np.ndarray,
         posture_rhs: np.ndarray,
         force_sum_des: np.ndarray,
+        q_joints: np.ndarray | None = None,
+        v_joints: np.ndarray | None = None,
     ) -> QpResult:
         """Assembles and solves one QP.
 
@@ -237,6 +279,8 @@ class WholeBodyQp:
                 ``J vdot ~ rhs`` with weights (0 switches a row off).
             posture_rhs (nv - n_floating,): desired joint accelerations.
             force_sum_des (3,): desired sum of the contact forces [N].
+            q_joints, v_joints (nv - n_floating,): joint positions and velocities, for the joint
+                limits (required when the QP has ``position_limits``).
         """
         t0 = time.perf_counter()
         c = self._configuration(contact)
@@ -281,6 +325,11 @@ class WholeBodyQp:
         tau_offset = M_a @ t + h[self.act]
         c.bu[c.b_tau] = self.tau_limits - tau_offset
         c.bl[c.b_tau] = -self.tau_limits - tau_offset
+        if len(c.z_limited):
+            j, h2 = c.j_limited, self.limit_horizon
+            drift = q_joints[j] + h2 * v_joints[j]
+            c.bu[c.z_limited] = (2.0 / h2**2) * (self.q_upper[j] - drift)
+            c.bl[c.z_limited] = np.minimum((2.0 / h2**2) * (self.q_lower[j] - drift), c.bu[c.z_limited])
 
         t1 = time.perf_counter()
         self.t_assembly = t1 - t0

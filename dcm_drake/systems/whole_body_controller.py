@@ -17,7 +17,7 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dcm_drake.control.qp import WholeBodyQp, orientation_pd, rpy_to_rotation
+from dcm_drake.control.qp import ContactSurface, WholeBodyQp, orientation_pd, rpy_to_rotation
 from dcm_drake.method.observer import compensated_contact_force
 from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.method.walking_plan import SIDES
@@ -81,6 +81,13 @@ class WholeBodyControllerParams:
     #: convex; the force term spreads the load evenly over the points.
     force_regularization: float = 1e-5
     acceleration_regularization: float = 1e-4
+    #: Joint position limits (the model's, less ``joint_limit_margin``) bound the accelerations of
+    #: the joints no stance foot fixes (swing leg, upper body) so that, held this long [s], they
+    #: stop the joint before its limit (0: no joint limits in the QP). Without them the simulated
+    #: joint stops at its limit unknown to the QP: G1's ankle roll (+-0.26 rad) did, when a push
+    #: moved its swing foot 16 cm out, and the robot fell.
+    joint_limit_horizon_s: float = 0.05
+    joint_limit_margin: float = 0.02
     #: Fraction of each actuator's URDF effort limit the QP may use [-], in (0, 1].
     torque_limit_fraction: float = 0.9
     #: Fallback after a failed solve: the held torques are multiplied by this each failed tick
@@ -221,6 +228,12 @@ class WholeBodyController(LeafSystem):
                 raise ValueError(f"robot.feet[{side!r}].contact_points must be (k >= 3, 3), "
                                  f"got shape {corners.shape}")
             self._corners.append(np.ascontiguousarray(corners.T))
+        #: One contact per foot (left, right): its points, friction margin, minimum normal force.
+        self.contacts = tuple(
+            ContactSurface(len(info.feet[side].contact_points),
+                           tuple(plant.GetJointByName(n).velocity_start() for n in info.feet[side].leg_joints),
+                           params.friction_coefficient, params.min_normal_force)
+            for side in SIDES)
         self._upper_frames = [plant.GetFrameByName(name) for name in info.upper_body_frames]
         self._mass = plant.CalcTotalMass(self._ctx)
         self._g_vec = np.asarray(plant.gravity_field().gravity_vector(), dtype=float)
@@ -231,17 +244,15 @@ class WholeBodyController(LeafSystem):
         n_task = self._feet_row0 + 6 * len(SIDES)
         self.qp = WholeBodyQp(
             nv=nv, floating_velocity_indices=fb, actuated_velocity_indices=act_v,
-            foot_velocity_indices=[
-                [plant.GetJointByName(n).velocity_start() for n in info.feet[side].leg_joints]
-                for side in SIDES],
-            points_per_foot=[c.shape[1] for c in self._corners],
+            contacts=self.contacts,
             torque_limits=p.torque_limit_fraction * self._tau_limits,
-            friction_coefficient=p.friction_coefficient, min_normal_force=p.min_normal_force,
             n_task_rows=n_task, force_sum_weight=p.force_sum_weight,
             force_regularization=p.force_regularization,
             acceleration_regularization=p.acceleration_regularization,
             posture_weights=self._posture_weights,
             max_iterations=int(p.max_iterations),
+            position_limits=self._position_limits(plant, p) if p.joint_limit_horizon_s > 0 else None,
+            limit_horizon_s=p.joint_limit_horizon_s or 1.0,
         )
         nc = self.qp.nc
         self._Jc = np.zeros((3 * nc, nv))
@@ -336,6 +347,18 @@ class WholeBodyController(LeafSystem):
             discrete_state.get_mutable_vector(self._tau_index).SetFromVector(tau)
             failures = context.get_discrete_state(self._failures_index).value()[0]
             discrete_state.get_mutable_vector(self._failures_index).SetFromVector([failures + 1])
+
+    def _position_limits(self, plant, params):
+        """(lower, upper) position limits of the joints, in the QP's joint order, less the margin."""
+        lower, upper = np.full(len(self._q_index), -np.inf), np.full(len(self._q_index), np.inf)
+        plant_lower, plant_upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+        for row, q in enumerate(self._q_index):
+            lo, hi = plant_lower[q] + params.joint_limit_margin, plant_upper[q] - params.joint_limit_margin
+            if lo <= hi:  # (a range narrower than twice the margin: its middle)
+                lower[row], upper[row] = lo, hi
+            else:
+                lower[row] = upper[row] = 0.5 * (plant_lower[q] + plant_upper[q])
+        return lower, upper
 
     @staticmethod
     def _joint_posture_weights(plant, info, params, v_to_row) -> np.ndarray:
@@ -475,7 +498,8 @@ class WholeBodyController(LeafSystem):
         F_des = self.desired_contact_force(com, vrp_cmd, perturbation)
         t1 = time.perf_counter()
         result = self.qp.solve(M, h, Jc, contact, foot_J, foot_rhs,
-                               task_J, task_rhs, task_w, posture_rhs, F_des)
+                               task_J, task_rhs, task_w, posture_rhs, F_des,
+                               x[self._q_index], v[self.qp.joints])
         if self.timings is not None:
             self.timings.append((t1 - t0, self.qp.t_assembly, self.qp.t_solve))
         return result
