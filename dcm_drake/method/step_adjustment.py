@@ -30,8 +30,6 @@ The DCM reference is then planned anew for the new timing (:func:`~dcm_drake.met
 and :func:`handover_offset` keeps the commanded VRP of (41) from jumping with it.
 """
 
-from __future__ import annotations
-
 import dataclasses
 
 import numpy as np

@@ -7,10 +7,13 @@ Loaded with Drake's typed loader, :func:`pydrake.common.yaml.yaml_load_typed`.
 
 
 import dataclasses
+import difflib
 import math
+import typing
 from pathlib import Path
 from typing import List
 
+import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 from dcm_drake.method.step_adjustment import StepTiming
@@ -18,6 +21,11 @@ from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.systems.whole_body_controller import WholeBodyControllerParams
 
 SCENARIO_DIR = Path(__file__).resolve().parent
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be loaded or run: the message names the file, the field and what is
+    allowed (the command line prints it as it is, without a traceback)."""
 
 
 @dataclasses.dataclass
@@ -38,13 +46,12 @@ class Push:
     force_N: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
     ramp_s: float = 0.0
 
-    def validate(self) -> None:
-        values = (self.start_s, self.duration_s, self.ramp_s, *self.force_N)
-        if len(self.force_N) != 3 or not all(math.isfinite(v) for v in values):
-            raise ValueError(f"push on {self.body!r}: force_N must be 3 finite numbers and times finite, got {self}")
-        if self.duration_s <= 0.0 or self.ramp_s < 0.0 or 2.0 * self.ramp_s > self.duration_s:
-            raise ValueError(
-                f"push on {self.body!r}: need duration_s > 0 and 0 <= 2 ramp_s <= duration_s, "
+    def validate(self, path: str = "push") -> None:
+        """Raises :class:`ScenarioError` naming ``path.field`` for a bad field."""
+        _check_fields(self, path)
+        if 2.0 * self.ramp_s > self.duration_s:
+            raise ScenarioError(
+                f"{path} on {self.body!r}: need 2 ramp_s <= duration_s, "
                 f"got duration_s={self.duration_s}, ramp_s={self.ramp_s}"
             )
 
@@ -143,6 +150,7 @@ class Scenario:
 
     Args:
         name: a label.
+        description: one line saying what it shows (``python -m dcm_drake list`` prints it).
         duration_s: simulated time [s].
         walking: the walking plan (``n_steps = 0``: stand).
         controller: gains.
@@ -155,6 +163,7 @@ class Scenario:
     """
 
     name: str = "stand"
+    description: str = ""
     duration_s: float = 10.0
     walking: WalkingConfig = dataclasses.field(default_factory=WalkingConfig)
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
@@ -166,12 +175,124 @@ class Scenario:
     disturbance_observer: bool = False
 
     def validate(self) -> None:
-        if not (math.isfinite(self.duration_s) and self.duration_s > 0.0):
-            raise ValueError(f"scenario {self.name!r}: duration_s must be positive, got {self.duration_s}")
-        if not (math.isfinite(self.friction) and self.friction > 0.0):
-            raise ValueError(f"scenario {self.name!r}: friction must be positive, got {self.friction}")
-        for push in self.pushes:
-            push.validate()
+        """Raises :class:`ScenarioError` naming the first bad field (``walking.single_support_s``,
+        ``pushes[1].force_N``, ...) and what it may be."""
+        _check_fields(self, "")
+        for i, push in enumerate(self.pushes):
+            push.validate(f"pushes[{i}]")
+        # The nested configs check themselves (the typed loader sets fields without __post_init__).
+        for where, check in (("controller.whole_body.", self.controller.whole_body.validate),
+                             ("step_adjuster.timing.", lambda: dataclasses.replace(self.step_adjuster.timing))):
+            try:
+                check()
+            except ValueError as error:
+                raise ScenarioError(str(error).replace("WholeBodyControllerParams.", where)
+                                    .replace("StepTiming.", where)) from None
+
+
+def _positive(value) -> bool:
+    return value > 0.0
+
+
+def _nonnegative(value) -> bool:
+    return value >= 0.0
+
+
+#: Per dataclass, the fields with a range, (test, what is allowed). Every number must be finite.
+_FIELD_RULES = {
+    Scenario: {"duration_s": (_positive, "positive"), "friction": (_positive, "positive")},
+    Push: {
+        "duration_s": (_positive, "positive"),
+        "ramp_s": (_nonnegative, ">= 0"),
+        "force_N": (lambda v: len(v) == 3, "3 numbers [x, y, z]"),
+    },
+    TerrainBox: {
+        "center": (lambda v: len(v) == 3, "3 numbers [x, y, z]"),
+        "size": (lambda v: len(v) == 3 and min(v) > 0.0, "3 positive numbers [x, y, z]"),
+    },
+    WalkingConfig: {
+        "n_steps": (_nonnegative, ">= 0"),
+        "step_width": (_positive, "positive"),
+        **{name: (_positive, "positive") for name in
+           ("single_support_s", "double_support_s", "initial_transfer_s", "final_transfer_s")},
+        **{name: (_nonnegative, ">= 0") for name in
+           ("swing_apex_m", "swing_lift_s", "swing_land_s", "start_s", "ss_vrp_travel")},
+        "first_swing": (lambda v: v in ("", "left", "right"), "'left', 'right' or '' (automatic)"),
+        "order": (lambda v: v in (0, 1, 3, 5), "0, 1, 3 or 5"),
+    },
+    ControllerConfig: {
+        "k_xi": (lambda v: len(v) == 3 and min(v) > 0.0, "3 positive numbers [x, y, z]"),
+        "dz_vrp": (_positive, "positive"),
+        "observer_gain": (_positive, "positive"),
+    },
+    StepAdjusterConfig: {"blend_s": (_nonnegative, ">= 0")},
+}
+
+
+def _check_fields(config, path: str) -> None:
+    """Checks that every number in ``config`` (a dataclass, recursively) is finite and each field
+    in ``_FIELD_RULES`` in its range; raises ScenarioError naming ``path.field``."""
+    for field in dataclasses.fields(config):
+        value, where = getattr(config, field.name), f"{path}.{field.name}" if path else field.name
+        if dataclasses.is_dataclass(value):
+            if type(value) in _FIELD_RULES:  # (other nested configs check themselves)
+                _check_fields(value, where)
+            continue
+        items = value if isinstance(value, list) else [value]
+        for i, item in enumerate(items):
+            if dataclasses.is_dataclass(item):  # pushes, terrain
+                _check_fields(item, f"{where}[{i}]")
+        if any(isinstance(v, float) and not math.isfinite(v) for v in items):
+            raise ScenarioError(f"{where} must be finite, got {value}")
+        rule = _FIELD_RULES.get(type(config), {}).get(field.name)
+        if rule is not None and not rule[0](value):
+            raise ScenarioError(f"{where} must be {rule[1]}, got {value!r}")
+
+
+def _check_schema(data, schema, path: str = "") -> None:
+    """Checks parsed YAML against the dataclass ``schema`` before Drake's typed loader sees it, so
+    an unknown key or a value of the wrong type is reported with its full path (Drake's own
+    messages name neither the section nor the field)."""
+    hints = typing.get_type_hints(schema)
+    section = f"section {path!r}" if path else "the top level"
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{path or 'the file'} must be a mapping of fields ({', '.join(hints)}), got {data!r}")
+    for key, value in data.items():
+        if key not in hints:
+            guess = difflib.get_close_matches(str(key), hints, n=1)
+            hint = f"did you mean {guess[0]!r}?" if guess else f"allowed: {', '.join(hints)}"
+            raise ScenarioError(f"unknown field {key!r} in {section}; {hint}")
+        _check_value(value, hints[key], f"{path}.{key}" if path else str(key))
+
+
+def _check_value(value, hint, path: str) -> None:
+    if dataclasses.is_dataclass(hint):
+        _check_schema(value, hint, path)
+    elif typing.get_origin(hint) is list:
+        if not isinstance(value, list):
+            raise ScenarioError(f"{path} must be a list, got {value!r}")
+        (item,) = typing.get_args(hint)
+        for i, element in enumerate(value):
+            _check_value(element, item, f"{path}[{i}]")
+    elif not _is_a(value, hint):
+        raise ScenarioError(f"{path} must be {_TYPE_NAMES.get(hint, hint.__name__)}, got {value!r}")
+
+
+_TYPE_NAMES = {float: "a number", int: "a whole number", bool: "true or false", str: "a string"}
+
+
+def _is_a(value, hint) -> bool:
+    if hint is float:
+        if isinstance(value, str):  # PyYAML reads 1e-3 as a string; Drake's loader as a number
+            try:
+                float(value)
+            except ValueError:
+                return False
+            return value.strip().lower() not in ("nan", "inf", "-inf", "infinity")
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if hint is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    return isinstance(value, hint)
 
 
 def builtin_scenarios() -> List[str]:
@@ -179,15 +300,38 @@ def builtin_scenarios() -> List[str]:
     return sorted(path.stem for path in SCENARIO_DIR.glob("*.yaml"))
 
 
-def load_scenario(name_or_path) -> Scenario:
-    """A built-in scenario by name (see :func:`builtin_scenarios`) or a YAML file by path."""
-    path = Path(name_or_path)
-    if not path.suffix:
-        path = SCENARIO_DIR / f"{name_or_path}.yaml"
+def scenario_path(name_or_path) -> Path:
+    """The YAML file of a built-in name or a path. Anything with a directory part or a suffix is a
+    path (``./stand`` is never the built-in ``stand``); a bare word is a built-in name."""
+    text = str(name_or_path)
+    path = Path(text)
+    if path.suffix or path.parent != Path(".") or text.startswith("."):
         if not path.is_file():
-            raise ValueError(f"unknown scenario {name_or_path!r}; built-in: {', '.join(builtin_scenarios())}")
-    elif not path.is_file():
-        raise FileNotFoundError(f"scenario file not found: {path}")
-    scenario = yaml_load_typed(schema=Scenario, filename=str(path))
-    scenario.validate()
+            raise FileNotFoundError(f"scenario file not found: {path}" + (" (it is a directory)" if path.is_dir() else ""))
+        return path
+    builtin = SCENARIO_DIR / f"{text}.yaml"
+    if not builtin.is_file():
+        raise ScenarioError(f"unknown scenario {text!r}; built-in: {', '.join(builtin_scenarios())} "
+                            "(a file needs its path, e.g. ./my_scenario.yaml)")
+    return builtin
+
+
+def load_scenario(name_or_path) -> Scenario:
+    """A built-in scenario by name (see :func:`builtin_scenarios`) or a YAML file by path.
+
+    Raises FileNotFoundError for a missing file and :class:`ScenarioError` (a ValueError) naming
+    the file and the field for anything wrong inside it."""
+    path = scenario_path(name_or_path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise ScenarioError(f"{path}: not valid YAML{where}: {getattr(error, 'problem', None) or error}") from None
+    try:
+        _check_schema({} if data is None else data, Scenario)
+        scenario = yaml_load_typed(schema=Scenario, filename=str(path))
+        scenario.validate()
+    except (ValueError, RuntimeError) as error:
+        raise ScenarioError(f"{path}: {error}") from None
     return scenario

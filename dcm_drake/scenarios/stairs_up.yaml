@@ -2,6 +2,7 @@
 # The 3-D VRP follows the footstep heights. Stair k (k = 1..3) is a box from x = 0.3 k - 0.15 m
 # to x = 1.5 m, 0.1 k high.
 name: stairs_up
+description: climb 3 stairs of 0.10 m
 duration_s: 9.0
 walking:
   n_steps: 4

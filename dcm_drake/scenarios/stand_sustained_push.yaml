@@ -2,6 +2,7 @@
 # (0.15 * 75.6 kg * 9.81 = 111 N, forward) over 6 s, held 4 s, ramped down over 6 s. The
 # disturbance observer estimates it and the robot leans against it.
 name: stand_sustained_push
+description: standing, a forward pull ramped to 15 % of the weight; the observer leans against it
 duration_s: 18.0
 disturbance_observer: true
 pushes:

@@ -1,6 +1,7 @@
 # Walking forward, pushed forward at the pelvis (30 N s: 300 N for 0.1 s) in the middle of a left single
 # support. Step adjustment on; compare with step_adjustment: false (force modulation alone).
 name: walk_push_forward
+description: walking, pushed forward at the pelvis (30 N s); step adjustment on
 duration_s: 11.0
 step_adjustment: true
 walking:

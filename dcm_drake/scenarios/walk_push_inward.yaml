@@ -4,6 +4,7 @@
 # enabled: false) falls. Step-timing adaptation lands the left foot early beside the right one and
 # hurries the right foot out to the right.
 name: walk_push_inward
+description: walking, pushed towards the stance foot (24 N s); caught by step-timing adaptation
 duration_s: 9.0
 step_adjustment: true
 walking:

@@ -2,6 +2,7 @@
 # 0.1 s, 0.33 N s/kg) in the middle of a left single support; the left foot steps out to catch it.
 # Step adjustment on; with step_adjustment: false (force modulation alone) the robot falls.
 name: walk_push_lateral
+description: walking, pushed sideways at the pelvis (25 N s, the paper's Fig. 2); step adjustment on
 duration_s: 11.0
 step_adjustment: true
 walking:

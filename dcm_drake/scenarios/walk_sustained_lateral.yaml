@@ -1,6 +1,7 @@
 # Walking forward while pushed sideways at the pelvis by 10 % of the body weight (74 N), ramped
 # up over 2 s before the first step and held to the end.
 name: walk_sustained_lateral
+description: walking while pulled sideways by 10 % of the weight; observer on
 duration_s: 13.0
 disturbance_observer: true
 walking:

@@ -1,5 +1,6 @@
 # Stand, turn 90 degrees to the left over 6 footsteps (18 degrees each, the last closes), stand.
 name: walk_turn
+description: turn 90 degrees to the left in 6 footsteps
 duration_s: 10.0
 walking:
   n_steps: 6
