@@ -14,7 +14,8 @@ Subsystems: ``plant``, ``scene_graph``, ``planner``, ``estimator``, ``dcm_tracki
 ``whole_body_controller``, ``pushes``. Exported outputs: ``plant_state``, ``com``,
 ``com_velocity``, ``dcm``, ``dcm_ref``, ``vrp_ref``, ``vrp_cmd``, ``com_ref``, ``contact_state``,
 ``foot_refs``, ``joint_torques``, ``contact_force_cmd``, ``qp_failures``, ``push_force``,
-``contact_results``.
+``contact_results``. Exported input (optional: zero when not connected): ``applied_force`` (3, a
+world force [N] on the pelvis, e.g. a live session's pushes).
 """
 
 from __future__ import annotations
@@ -130,14 +131,29 @@ def _add_disturbance_observer(builder, scenario, estimator, tracking, controller
     return estimate
 
 
-def _add_meshcat(builder, scene_graph, meshcat, plan, n_pushes, exports, pushes):
-    """The robot (``meshcat_visualizer``) and the overlay of footsteps, DCM, VRP, CoM, pushes."""
+def sole_outlines(plant) -> dict:
+    """Per side, the (4, 3) sole corners (the contact points) in that foot's sole frame, the frame
+    footsteps give the pose of: what the overlay draws each footstep as."""
+    context = plant.CreateDefaultContext()
+    outlines = {}
+    for side, key in (("left", "l"), ("right", "r")):
+        X_sole_foot = plant.CalcRelativeTransform(context, plant.GetFrameByName(HUMANOID.sole_frame_names[key]),
+                                                  plant.GetFrameByName(HUMANOID.foot_body_names[key]))
+        outlines[side] = X_sole_foot.multiply(np.asarray(HUMANOID.sole_corners[key]).T).T
+    return outlines
+
+
+def _add_meshcat(builder, scene_graph, meshcat, plan, scenario, exports, pushes, plant):
+    """The robot (``meshcat_visualizer``) and the overlay of footsteps, DCM, VRP, CoM, forces."""
     visualizer = MeshcatVisualizer.AddToBuilder(
         builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
     )
     visualizer.set_name("meshcat_visualizer")
-    overlay = builder.AddNamedSystem("meshcat_overlay", MeshcatOverlay(meshcat, plan, n_pushes))
-    for name in POINTS:
+    adjusted, estimate = "footstep_offsets" in exports, "perturbation_force" in exports
+    overlay = builder.AddNamedSystem("meshcat_overlay", MeshcatOverlay(
+        meshcat, plan, len(scenario.pushes) + 1, sole_outlines(plant), scenario.controller.dz_vrp,
+        footstep_offsets=adjusted, estimate=estimate))
+    for name in [*POINTS, *(["footstep_offsets"] if adjusted else []), *(["perturbation_force"] if estimate else [])]:
         builder.Connect(exports[name], overlay.GetInputPort(name))
     builder.Connect(pushes.GetOutputPort("force_on_body"), overlay.GetInputPort("push_arrows"))
 
@@ -234,8 +250,9 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
     for name, port in exports.items():
         builder.ExportOutput(port, name)
 
+    builder.ExportInput(pushes.GetInputPort("applied_force"), "applied_force")
     if meshcat is not None:
-        _add_meshcat(builder, scene_graph, meshcat, plan, len(scenario.pushes), exports, pushes)
+        _add_meshcat(builder, scene_graph, meshcat, plan, scenario, exports, pushes, plant)
     diagram = builder.Build()
     diagram.set_name(f"walking_diagram[{scenario.name}]")
     return diagram

@@ -11,30 +11,41 @@ from pydrake.systems.framework import LeafSystem
 
 class ExternalPushes(LeafSystem):
     """Applies each push (``body``, ``start_s``, ``duration_s``, ``force_N``, ``ramp_s``) at its body's
-    origin, through ``ExternallyAppliedSpatialForce`` (a function of time only).
+    origin, through ``ExternallyAppliedSpatialForce`` (a function of time only), plus the force on
+    the input port ``applied_force`` (3, world [N], at ``applied_body``'s origin; zero when the port
+    is not connected): a force from outside the diagram, e.g. a live session's push button.
 
     Output ports: ``spatial_forces`` (abstract, to ``plant.get_applied_spatial_force_input_port()``)
     and ``total_force`` (3: the sum of the forces now applied, world frame [N], for logs and
-    visualisation) and ``force_on_body`` (6 per push: application point (body origin, world) and
-    force), for drawing arrows.
+    visualisation) and ``force_on_body`` (6 per push, then 6 for ``applied_force``: application
+    point (body origin, world) and force), for drawing arrows.
     """
 
-    def __init__(self, plant, pushes):
+    def __init__(self, plant, pushes, applied_body: str = "pelvis"):
         super().__init__()
         self._pushes = list(pushes)
-        for push in self._pushes:
-            push.validate()
-            if not plant.HasBodyNamed(push.body):
-                raise ValueError(f"push on unknown body {push.body!r}")
+        for i, push in enumerate(self._pushes):
+            push.validate(f"pushes[{i}]")
+        for where, name in [*((f"pushes[{i}].body", push.body) for i, push in enumerate(self._pushes)),
+                            ("applied_body", applied_body)]:
+            if not plant.HasBodyNamed(name):
+                bodies = sorted({plant.get_body(index).name() for index in range(plant.num_bodies())} - {"world"})
+                raise ValueError(f"{where}: unknown body {name!r}; bodies: {', '.join(bodies)}")
         self._plant = plant
-        self._bodies = [plant.GetBodyByName(push.body) for push in self._pushes]
+        self._bodies = [plant.GetBodyByName(name) for name in [push.body for push in self._pushes] + [applied_body]]
         self._plant_context = plant.CreateDefaultContext()
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
+        self._applied = self.DeclareVectorInputPort("applied_force", 3)
         self.DeclareAbstractOutputPort(
             "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]), self._calc_spatial
         )
         self.DeclareVectorOutputPort("total_force", 3, self._calc_total)
-        self.DeclareVectorOutputPort("force_on_body", 6 * max(len(self._pushes), 1), self._calc_arrows)
+        self.DeclareVectorOutputPort("force_on_body", 6 * len(self._bodies), self._calc_arrows)
+
+    def _forces(self, context) -> list[np.ndarray]:
+        """Each push's force and then the applied force [N], now."""
+        applied = self._applied.Eval(context) if self._applied.HasValue(context) else np.zeros(3)
+        return [*self.forces_at(context.get_time()), np.asarray(applied, dtype=float)]
 
     def forces_at(self, t: float) -> list[np.ndarray]:
         """Each push's force vector [N] at time ``t``."""
@@ -42,7 +53,8 @@ class ExternalPushes(LeafSystem):
 
     def _calc_spatial(self, context, output):
         forces = []
-        for body, force in zip(self._bodies, self.forces_at(context.get_time())):
+        pairs = list(zip(self._bodies, self._forces(context)))
+        for body, force in pairs if self._applied.HasValue(context) else pairs[:-1]:
             applied = ExternallyAppliedSpatialForce()
             applied.body_index = body.index()
             applied.p_BoBq_B = np.zeros(3)
@@ -51,13 +63,12 @@ class ExternalPushes(LeafSystem):
         output.set_value(forces)
 
     def _calc_total(self, context, output):
-        output.SetFromVector(sum(self.forces_at(context.get_time()), np.zeros(3)))
+        output.SetFromVector(sum(self._forces(context), np.zeros(3)))
 
     def _calc_arrows(self, context, output):
         values = np.zeros(output.size())
-        if self._pushes:
-            self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
-            for i, (body, force) in enumerate(zip(self._bodies, self.forces_at(context.get_time()))):
-                origin = self._plant.EvalBodyPoseInWorld(self._plant_context, body).translation()
-                values[6 * i : 6 * i + 6] = np.concatenate([origin, force])
+        self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
+        for i, (body, force) in enumerate(zip(self._bodies, self._forces(context))):
+            origin = self._plant.EvalBodyPoseInWorld(self._plant_context, body).translation()
+            values[6 * i : 6 * i + 6] = np.concatenate([origin, force])
         output.SetFromVector(values)
