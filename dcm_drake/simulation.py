@@ -55,6 +55,7 @@ class SimulationResult:
     wall_time_s: float
     plant: object = dataclasses.field(repr=False, default=None)
     plan: object = dataclasses.field(repr=False, default=None)  # the WalkingPlan followed (as retimed)
+    interrupted: bool = False  # stopped by Ctrl-C before its end
 
     @property
     def simulated_s(self) -> float:
@@ -136,6 +137,7 @@ class SimulationResult:
         landing = self.landing_errors()
         lines = [
             f"scenario {self.scenario.name}: " + (f"FELL at t = {self.fall_time_s:.2f} s" if self.fell else "did not fall")
+            + (" (interrupted)" if self.interrupted else "")
             + f" ({self.simulated_s:.2f} s simulated)",
             f"distance walked (CoM, horizontal): {np.linalg.norm(com[-1, :2] - com[0, :2]):.3f} m",
             f"DCM tracking error: RMS {rms * 100:.2f} cm, max {worst * 100:.2f} cm",
@@ -174,6 +176,55 @@ def _pelvis_monitor(plant, diagram, fall):
     return monitor
 
 
+@dataclasses.dataclass
+class SimulationSetup:
+    """A simulation ready to run: the walking diagram inside ``diagram`` (with loggers), its
+    ``simulator`` (monitored for falls: ``fall`` gets the fall time) and the ``loggers`` by port."""
+
+    scenario: Scenario
+    diagram: object
+    walking: object
+    simulator: Simulator
+    loggers: dict
+    fall: list
+
+    @property
+    def plant(self):
+        return self.walking.GetSubsystemByName("plant")
+
+    def result(self, wall_time_s: float, interrupted: bool = False) -> SimulationResult:
+        """What the loggers hold now, as a :class:`SimulationResult`."""
+        context = self.simulator.get_context()
+        logs = {name: logger.FindLog(context).data().T.copy() for name, logger in self.loggers.items()}
+        times = self.loggers["com"].FindLog(context).sample_times().copy()
+        plan = self.walking.GetSubsystemByName("planner").plan
+        if self.walking.HasSubsystemNamed("step_adjuster"):  # the plan as retimed by step-timing adaptation
+            adjuster = self.walking.GetSubsystemByName("step_adjuster")
+            plan = adjuster.plan_in(adjuster.GetMyContextFromRoot(context))
+        fell = bool(self.fall)
+        return SimulationResult(self.scenario, times, logs, fell, self.fall[0] if fell else None, wall_time_s,
+                                self.plant, plan, interrupted)
+
+
+def build_simulation(scenario: Scenario, meshcat=None, extend=None) -> SimulationSetup:
+    """The scenario's walking diagram with a logger on each of ``LOGGED_PORTS`` (and the
+    ``OPTIONAL_PORTS`` it has) at 1 kHz, in a Simulator that stops at a fall.
+
+    ``extend(builder, walking)``, if given, adds and connects more systems before the build (e.g. a
+    source for the walking diagram's ``applied_force`` input)."""
+    builder = DiagramBuilder()
+    walking = builder.AddNamedSystem("walking", build_walking_diagram(scenario, meshcat))
+    names = [*LOGGED_PORTS, *(name for name in OPTIONAL_PORTS if walking.HasOutputPort(name))]
+    loggers = {name: LogVectorOutput(walking.GetOutputPort(name), builder, CONTROL_PERIOD) for name in names}
+    if extend is not None:
+        extend(builder, walking)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    fall = []
+    simulator.set_monitor(_pelvis_monitor(walking.GetSubsystemByName("plant"), diagram, fall))
+    return SimulationSetup(scenario, diagram, walking, simulator, loggers, fall)
+
+
 def simulate(
     scenario: Scenario, duration_s: float | None = None, meshcat=None, progress=None, record: bool = False
 ) -> SimulationResult:
@@ -184,38 +235,32 @@ def simulate(
         progress: optional callable ``progress(sim_time, duration)``, called every simulated 0.5 s.
         record: with ``meshcat``, record the run as a Meshcat animation (``meshcat.StaticHtml()``
             then gives a self-contained HTML file of it).
+
+    Ctrl-C (KeyboardInterrupt) stops the run early: the result holds what was simulated, with
+    ``interrupted`` set.
     """
     duration = scenario.duration_s if duration_s is None else float(duration_s)
-    builder = DiagramBuilder()
-    walking = builder.AddNamedSystem("walking", build_walking_diagram(scenario, meshcat))
-    names = [*LOGGED_PORTS, *(name for name in OPTIONAL_PORTS if walking.HasOutputPort(name))]
-    loggers = {name: LogVectorOutput(walking.GetOutputPort(name), builder, CONTROL_PERIOD) for name in names}
-    diagram = builder.Build()
-    plant = walking.GetSubsystemByName("plant")
-    simulator = Simulator(diagram)
-    fall = []
-    simulator.set_monitor(_pelvis_monitor(plant, diagram, fall))
+    if not (np.isfinite(duration) and duration > 0.0):
+        raise ValueError(f"duration_s must be positive and finite, got {duration_s}")
+    setup = build_simulation(scenario, meshcat)
+    simulator = setup.simulator
     visualizer = None
     if meshcat is not None and record:
-        visualizer = walking.GetSubsystemByName("meshcat_visualizer")
+        visualizer = setup.walking.GetSubsystemByName("meshcat_visualizer")
         visualizer.StartRecording()
     simulator.Initialize()
     start = time.perf_counter()
-    t = 0.0
-    while t < duration and not fall:
-        t = min(t + 0.5, duration)
-        simulator.AdvanceTo(t)
-        if progress is not None:
-            progress(simulator.get_context().get_time(), duration)
+    t, interrupted = 0.0, False
+    try:
+        while t < duration and not setup.fall:
+            t = min(t + 0.5, duration)
+            simulator.AdvanceTo(t)
+            if progress is not None:
+                progress(simulator.get_context().get_time(), duration)
+    except KeyboardInterrupt:  # keep what was simulated
+        interrupted = True
     wall = time.perf_counter() - start
     if visualizer is not None:
         visualizer.StopRecording()
         visualizer.PublishRecording()
-    context = simulator.get_context()
-    logs = {name: logger.FindLog(context).data().T.copy() for name, logger in loggers.items()}
-    times = loggers["com"].FindLog(context).sample_times().copy()
-    plan = walking.GetSubsystemByName("planner").plan
-    if walking.HasSubsystemNamed("step_adjuster"):  # the plan as retimed by step-timing adaptation
-        adjuster = walking.GetSubsystemByName("step_adjuster")
-        plan = adjuster.plan_in(adjuster.GetMyContextFromRoot(context))
-    return SimulationResult(scenario, times, logs, bool(fall), fall[0] if fall else None, wall, plant, plan)
+    return setup.result(wall, interrupted)

@@ -307,7 +307,7 @@ def scenario_path(name_or_path) -> Path:
     path = Path(text)
     if path.suffix or path.parent != Path(".") or text.startswith("."):
         if not path.is_file():
-            raise FileNotFoundError(f"scenario file not found: {path}" + (" (it is a directory)" if path.is_dir() else ""))
+            raise FileNotFoundError(f"scenario file not found: {text}" + (" (it is a directory)" if path.is_dir() else ""))
         return path
     builtin = SCENARIO_DIR / f"{text}.yaml"
     if not builtin.is_file():

@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import LeafSystem
 
 
@@ -29,7 +30,7 @@ class ExternalPushes(LeafSystem):
         for where, name in [*((f"pushes[{i}].body", push.body) for i, push in enumerate(self._pushes)),
                             ("applied_body", applied_body)]:
             if not plant.HasBodyNamed(name):
-                bodies = sorted({plant.get_body(index).name() for index in range(plant.num_bodies())} - {"world"})
+                bodies = sorted({plant.get_body(BodyIndex(i)).name() for i in range(plant.num_bodies())} - {"world"})
                 raise ValueError(f"{where}: unknown body {name!r}; bodies: {', '.join(bodies)}")
         self._plant = plant
         self._bodies = [plant.GetBodyByName(name) for name in [push.body for push in self._pushes] + [applied_body]]
