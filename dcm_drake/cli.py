@@ -242,9 +242,8 @@ def _run_live(scenario, duration, meshcat, wait) -> int:
 
     print(f"live session of {scenario.name} ({duration:g} s) at {meshcat.web_url()}", flush=True)
     print("overlay: " + "; ".join(text for _, text in legend_entries(scenario.disturbance_observer)))
-    session = LiveSession(scenario, meshcat, duration_s=duration)
     try:
-        fell = session.run(wait=wait)
+        fell = LiveSession(scenario, meshcat, duration_s=duration).run(wait=wait)
     except KeyboardInterrupt:
         print("\nstopped")
         return 0

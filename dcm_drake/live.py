@@ -29,6 +29,8 @@ from dcm_drake.simulation import build_simulation
 
 PUSH_DURATION_S = 0.1
 STEP_S = 0.05  # simulated time between two reads of the controls
+#: The camera first looks at the robot from the front left, a little above.
+CAMERA_POSITION, CAMERA_TARGET = [2.4, 1.6, 1.5], [0.3, 0.0, 0.55]
 
 PAUSE, RESTART, PUSH = "Pause / Resume", "Restart", "Push"
 PUSH_DIRECTION, PUSH_IMPULSE = "push direction [deg]", "push impulse [N s]"
@@ -144,6 +146,7 @@ class LiveSession:
         self._force = forces["system"]
         self._default_context = self.setup.diagram.CreateDefaultContext()
         self.setup.simulator.set_target_realtime_rate(self._rate)
+        self._meshcat.SetCameraPose(CAMERA_POSITION, CAMERA_TARGET)
         self._start_run()
 
     def _start_run(self):
