@@ -29,8 +29,8 @@ from dcm_drake.simulation import build_simulation
 
 PUSH_DURATION_S = 0.1
 STEP_S = 0.05  # simulated time between two reads of the controls
-#: The camera first looks at the robot from the front left, a little above.
-CAMERA_POSITION, CAMERA_TARGET = [2.4, 1.6, 1.5], [0.3, 0.0, 0.55]
+#: The camera first looks at the robot from ahead and to its left, a little above (pushes along y are seen side on).
+CAMERA_POSITION, CAMERA_TARGET = [3.4, 1.2, 1.5], [0.6, 0.0, 0.6]
 
 PAUSE, RESTART, PUSH = "Pause / Resume", "Restart", "Push"
 PUSH_DIRECTION, PUSH_IMPULSE = "push direction [deg]", "push impulse [N s]"

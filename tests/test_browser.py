@@ -14,11 +14,16 @@ import time
 
 import pytest
 
-webdriver = pytest.importorskip("selenium.webdriver", reason="selenium is not installed (pip install -e '.[browser]')")
-CHROMIUM = shutil.which("chromium")
-CHROMEDRIVER = shutil.which("chromedriver")
-pytestmark = pytest.mark.skipif(not (CHROMIUM and CHROMEDRIVER),
-                                reason="needs Debian's chromium and chromium-driver (.ci/run installs them)")
+CHROMIUM, CHROMEDRIVER = shutil.which("chromium"), shutil.which("chromedriver")
+try:
+    from selenium import webdriver
+except ImportError:
+    webdriver = None
+MISSING = ("selenium is not installed (pip install -e '.[browser]')" if webdriver is None else
+           "needs Debian's chromium and chromium-driver (.ci/run installs them)" if not (CHROMIUM and CHROMEDRIVER) else "")
+if MISSING and os.environ.get("DCM_DRAKE_REQUIRE_BROWSER"):  # CI: never skip silently
+    raise RuntimeError(f"DCM_DRAKE_REQUIRE_BROWSER is set but the browser tests cannot run: {MISSING}")
+pytestmark = pytest.mark.skipif(bool(MISSING), reason=MISSING)
 
 FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--disable-quic",
          "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -27,6 +32,15 @@ FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftsh
 SCENE = ("drake/visualizer/humanoid/pelvis", "drake/dcm_drake/dcm", "drake/dcm_drake/vrp_cmd", "drake/dcm_drake/com",
          "drake/dcm_drake/trails/dcm/0", "drake/dcm_drake/footsteps/3", "drake/dcm_drake/plan/3",
          "drake/dcm_drake/push_0/head", "drake/dcm_drake/push_0/shaft")
+CLICK = """
+for (const e of document.querySelectorAll('.dg li.cr.function')) {
+    if (e.querySelector('.property-name').textContent === arguments[0]) { e.click(); }
+}"""
+VISIBLE = """
+let node = viewer.scene_tree;
+for (const name of arguments[0].split('/')) { node = node && node.children[name]; }
+return Boolean(node && node.object.visible);
+"""
 HAS_PATH = """
 let node = viewer.scene_tree;
 for (const name of arguments[0].split('/')) { node = node && node.children[name]; }
@@ -95,18 +109,21 @@ def test_live_page_push_button_pushes_the_robot(browser):
         assert wait_for(lambda: "Push" in browser.execute_script(names))
         labels = browser.execute_script(names)
         assert {"Pause / Resume", "Restart", "push impulse [N s]", "sustained force [N]"} <= set(labels)
-        browser.execute_script("""
-            for (const e of document.querySelectorAll('.dg li.cr.function')) {
-                if (e.querySelector('.property-name').textContent === 'Push') { e.click(); }
-            }""")
-        pushes = []
-        assert wait_for(lambda: pushes.append(process.stdout.readline()) or "push 20 N s" in pushes[-1], 60), pushes
-        time.sleep(0.15)  # the arrow on the page
+        output = []
+
+        def click_and_wait(button, said):
+            browser.execute_script(CLICK, button)
+            assert wait_for(lambda: output.append(process.stdout.readline()) or said in output[-1], 60), output
+
+        browser.execute_script(CLICK, "Push")
+        assert wait_for(lambda: browser.execute_script(VISIBLE, "drake/dcm_drake/push_1"), 30)  # the live push's arrow
+        assert wait_for(lambda: output.append(process.stdout.readline()) or "push 20 N s" in output[-1], 60), output
+        click_and_wait("Pause / Resume", "paused at")
         screenshot = os.environ.get("DCM_DRAKE_SCREENSHOT")
         if screenshot:
             browser.execute_script("const b = document.querySelector('.dg .close-button'); "
                                    "if (b && b.textContent.includes('Open')) b.click();")
-            time.sleep(0.2)
+            time.sleep(1.0)  # rendered
             browser.save_screenshot(screenshot)
         assert console_errors(browser) == []
         process.send_signal(signal.SIGINT)

@@ -113,7 +113,7 @@ class MeshcatOverlay(LeafSystem):
             # The cone's point is at its origin and it opens along +z: turn it to open along -z,
             # so the arrow (along +z of its frame) ends in its point at the frame origin.
             self._meshcat.SetTransform(f"{path}/head", RigidTransform(RotationMatrix.MakeXRotation(np.pi), [0, 0, 0]))
-            self._meshcat.SetProperty(path, "visible", False)
+            self._show(path, False, None)
 
     def _sole(self, path, outline, colour):
         """A filled polygon (a fan of triangles) and its edge."""
@@ -180,6 +180,11 @@ class MeshcatOverlay(LeafSystem):
         if self._drawn_offsets is None:
             self._drawn_offsets = offsets
 
+    def _show(self, path, visible, t):
+        # On the parts, which hold the objects: a live page ignored "visible" on their parent group.
+        for part in ("shaft", "head"):
+            self._meshcat.SetProperty(f"{path}/{part}", "visible", visible, t)
+
     def _draw_arrow(self, path, origin, force, t):
         """An arrow ending in its point at ``origin`` along ``force`` (the push comes from its tail),
         ``|force| / ARROW_N_PER_M`` long; it stays ``linger_s`` after the force has gone."""
@@ -190,11 +195,11 @@ class MeshcatOverlay(LeafSystem):
             force = self._last_force[path][1]  # the push is over: show it a moment longer
         else:
             self._last_force.pop(path, None)
-            self._meshcat.SetProperty(path, "visible", False, t)
+            self._show(path, False, t)
             return
         length = max(np.linalg.norm(force) / ARROW_N_PER_M, ARROW_HEAD_M)
         direction = force / np.linalg.norm(force)
-        self._meshcat.SetProperty(path, "visible", True, t)
+        self._show(path, True, t)
         self._meshcat.SetTransform(path, RigidTransform(RotationMatrix.MakeFromOneVector(direction, 2), origin), t)
         shaft = length - ARROW_HEAD_M
         self._meshcat.SetTransform(f"{path}/shaft", RigidTransform([0.0, 0.0, -ARROW_HEAD_M - 0.5 * shaft]), t)
