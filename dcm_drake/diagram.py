@@ -14,7 +14,8 @@ Subsystems: ``plant``, ``scene_graph``, ``planner``, ``estimator``, ``dcm_tracki
 ``whole_body_controller``, ``pushes``. Exported outputs: ``plant_state``, ``com``,
 ``com_velocity``, ``dcm``, ``dcm_ref``, ``vrp_ref``, ``vrp_cmd``, ``com_ref``, ``contact_state``,
 ``foot_refs``, ``joint_torques``, ``contact_force_cmd``, ``qp_failures``, ``push_force``,
-``contact_results``.
+``contact_results``. Exported input (optional: zero when not connected): ``applied_force`` (3, a
+world force [N] on the pelvis, e.g. a live session's pushes).
 """
 
 from __future__ import annotations
@@ -126,14 +127,23 @@ def _add_disturbance_observer(builder, scenario, estimator, tracking, controller
     return estimate
 
 
-def _add_meshcat(builder, scene_graph, meshcat, plan, n_pushes, exports, pushes, robot):
-    """The robot (``meshcat_visualizer``) and the overlay of footsteps, DCM, VRP, CoM, pushes."""
+def sole_outlines(robot: RobotInfo) -> dict:
+    """Per side, the sole outline (the contact points in convex order, (k, 3), z = 0) in that foot's
+    sole frame, the frame footsteps give the pose of: what the overlay draws each footstep as."""
+    return {side: np.column_stack([foot.outline, np.zeros(len(foot.outline))]) for side, foot in robot.feet.items()}
+
+
+def _add_meshcat(builder, scene_graph, meshcat, plan, scenario, exports, pushes, robot):
+    """The robot (``meshcat_visualizer``) and the overlay of footsteps, DCM, VRP, CoM, forces."""
     visualizer = MeshcatVisualizer.AddToBuilder(
         builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
     )
     visualizer.set_name("meshcat_visualizer")
-    overlay = builder.AddNamedSystem("meshcat_overlay", MeshcatOverlay(meshcat, plan, n_pushes, robot))
-    for name in POINTS:
+    adjusted, estimate = "footstep_offsets" in exports, "perturbation_force" in exports
+    overlay = builder.AddNamedSystem("meshcat_overlay", MeshcatOverlay(
+        meshcat, plan, len(scenario.pushes) + 1, sole_outlines(robot), scenario.controller.dz_vrp,
+        footstep_offsets=adjusted, estimate=estimate))
+    for name in [*POINTS, *(["footstep_offsets"] if adjusted else []), *(["perturbation_force"] if estimate else [])]:
         builder.Connect(exports[name], overlay.GetInputPort(name))
     builder.Connect(pushes.GetOutputPort("force_on_body"), overlay.GetInputPort("push_arrows"))
 
@@ -223,8 +233,9 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
     for name, port in exports.items():
         builder.ExportOutput(port, name)
 
+    builder.ExportInput(pushes.GetInputPort("applied_force"), "applied_force")
     if meshcat is not None:
-        _add_meshcat(builder, scene_graph, meshcat, plan, len(scenario.pushes), exports, pushes, robot)
+        _add_meshcat(builder, scene_graph, meshcat, plan, scenario, exports, pushes, robot)
     diagram = builder.Build()
     diagram.set_name(f"walking_diagram[{scenario.name}]")
     return diagram
