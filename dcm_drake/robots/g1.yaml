@@ -22,7 +22,11 @@ feet:
     sole_xyz: [0.035, 0.0, -0.035]
     contact_points: [[0.085, -0.03], [0.085, 0.03], [-0.085, 0.025], [-0.085, -0.025]]
     leg_joints: [right_hip_pitch_joint, right_hip_roll_joint, right_hip_yaw_joint, right_knee_joint, right_ankle_pitch_joint, right_ankle_roll_joint]
-upper_body_frames: [torso_link]
+# No orientation task on the torso: its waist roll and pitch motors (35 N m) cannot hold it upright
+# in the world against a push (they saturated, the torso task pulled the QP off the DCM law's
+# force, and a 0.25 N s/kg lateral push in mid-swing was lost); the waist keeps its posture
+# relative to the pelvis instead, whose orientation task holds the robot upright.
+upper_body_frames: []
 standing:
   joint_angles:
     # Knees bent 1.0 rad: hip-to-ankle is 88 % of the stretched leg, as for our humanoid (with
