@@ -9,6 +9,7 @@ import pytest
 
 from dcm_drake import cli
 from dcm_drake.cli import main
+from dcm_drake.robots import builtin_robots
 from dcm_drake.scenarios import builtin_scenarios
 
 FALLING = "name: shoved\nduration_s: 3.0\npushes:\n  - {body: pelvis, start_s: 0.2, duration_s: 0.1, force_N: [0.0, 1500.0, 0.0]}\n"
@@ -31,9 +32,15 @@ def test_run_writes_log_plot_and_recording(tmp_path, capsys):
 
 def test_list_prints_each_scenario_with_its_description(capsys):
     assert main(["list"]) == 0
-    lines = {line.split()[0]: line.split(None, 1)[1] for line in capsys.readouterr().out.splitlines()[1:]}
+    out = capsys.readouterr().out.splitlines()
+    robots_at = next(i for i, line in enumerate(out) if line.startswith("robots"))
+    lines = {line.split()[0]: line.split(None, 1)[1] for line in out[1:robots_at]}
     assert set(lines) == set(builtin_scenarios())
     assert "pushed sideways" in lines["walk_push_lateral"]
+    # ... and the robots, each with its model file
+    robots = {line.split()[0]: line for line in out[robots_at + 1:]}
+    assert set(robots) == set(builtin_robots())
+    assert "talos_reduced.urdf" in robots["talos"] and "humanoid.urdf" in robots["humanoid"]
 
 
 def test_help_is_plain_text(capsys):
@@ -153,7 +160,7 @@ def test_fall_is_reported_on_its_own_line_with_status_1(tmp_path):
     assert run.returncode == 1, run.stdout
     lines = run.stdout.replace("\r", "\n").splitlines()
     fell = [line for line in lines if "FELL" in line]
-    assert fell and fell[0].startswith("scenario shoved: FELL at t = "), run.stdout
+    assert fell and fell[0].startswith("scenario shoved on humanoid: FELL at t = "), run.stdout
     assert "Traceback" not in run.stdout
 
 
@@ -162,3 +169,12 @@ def test_a_bad_input_in_a_real_process_has_no_traceback(tmp_path):
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 2 and "Traceback" not in run.stderr
     assert run.stderr.strip().splitlines()[-1].startswith("error: ") and "n_stepz" in run.stderr
+
+
+def test_unknown_robot_is_one_line_naming_the_built_in_ones(capsys):
+    assert main(["run", "stand", "--robot", "robby", "--duration", "0.1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "unknown robot 'robby'" in err[0] and "humanoid" in err[0], err
+    assert main(["run", "stand", "--robot", "./no/such/robot.yaml", "--duration", "0.1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "robot description file not found" in err[0], err

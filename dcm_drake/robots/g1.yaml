@@ -50,7 +50,7 @@ reach:  # our humanoid's scaled by the legs (0.6 m vs 0.86 m)
   max_forward_m: 0.32
   max_backward_m: 0.21
   min_width_m: 0.1
-  max_width_m: 0.4
+  max_width_m: 0.35
   max_turn_rad: 0.8
   max_rise_m: 0.15
 step_length_m: 0.15
