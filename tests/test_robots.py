@@ -216,3 +216,19 @@ def test_sustained_push_survived_with_the_observer(runs, name):
     assert result.scenario.pushes[0].force_N[0] == pytest.approx(0.15 * weight, rel=0.01)
     peak = np.argmax(result.logs["push_force"][:, 0])
     assert result.logs["perturbation_force"][peak, 0] == pytest.approx(0.15 * weight, rel=0.1)
+
+
+@pytest.mark.parametrize("name", UPSTREAM)
+def test_robot_gains_replace_those_tuned_for_another_robot(name):
+    """The push scenarios set pelvis_weight 2 for our humanoid; resolved for a robot whose
+    description states its own, the robot's wins; on the humanoid the scenario's stays."""
+    from dcm_drake.robots import load_robot_description
+
+    stated = load_robot_description(name).whole_body
+    theirs = load_scenario("walk_push_lateral", robot=name).controller.whole_body
+    ours = load_scenario("walk_push_lateral").controller.whole_body
+    assert ours.pelvis_weight == 2.0
+    for field, value in stated.items():
+        assert getattr(theirs, field) == value
+    if "pelvis_weight" not in stated:
+        assert theirs.pelvis_weight == 2.0

@@ -57,3 +57,8 @@ step_length_m: 0.15
 swing_apex_m: 0.05
 fall_base_height_m: 0.45
 fall_tilt_rad: 1.0
+whole_body:
+  # The base held upright harder than our humanoid's push scenarios do (2): with the torso task
+  # gone, the pelvis task alone keeps the light upper body over the hips; at 2 the pelvis rolled
+  # and a 0.25 N s/kg push towards the stance foot in mid-swing was lost, at 5 it is caught.
+  pelvis_weight: 5.0

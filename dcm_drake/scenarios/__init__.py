@@ -337,16 +337,21 @@ def robot_defaults(robot: str) -> Scenario:
     """A default Scenario with the robot description's gains (what a scenario file overrides)."""
     from dcm_drake.robots import load_robot_description
 
-    description = load_robot_description(robot)
-    params = WholeBodyControllerParams()
+    controller = ControllerConfig()
+    _apply_robot_gains(load_robot_description(robot), controller)
+    return Scenario(robot=robot, controller=controller)
+
+
+def _apply_robot_gains(description, controller: ControllerConfig) -> None:
+    """Sets the description's ``k_xi`` and ``whole_body`` gains (those it states) on ``controller``."""
+    params = dataclasses.replace(controller.whole_body)
     for name, value in description.whole_body.items():
         if not hasattr(params, name):
             raise ValueError(f"robot {description.name}: whole_body.{name} is not a WholeBodyControllerParams field")
         setattr(params, name, type(getattr(params, name))(value))
-    controller = ControllerConfig(whole_body=params)
+    controller.whole_body = params
     if description.k_xi:
         controller.k_xi = list(description.k_xi)
-    return Scenario(robot=robot, controller=controller)
 
 
 def load_scenario(name_or_path, robot: Optional[str] = None) -> Scenario:
@@ -385,8 +390,9 @@ def resolve_for_robot(scenario: Scenario, robot: Optional[str] = None) -> Scenar
     Pushes given per kg get their force from the robot's mass. For another robot than the one the
     scenario is written for, the lengths it sets (step length, width, height and lateral step,
     swing apex, ``dz_vrp``, ``ss_vrp_travel``, terrain boxes) scale with the standing CoM height,
-    push forces with the mass, and a push on the written-for robot's base pushes the new one's
-    base; times stay. Returns a new Scenario with ``robot`` set to the robot it runs on."""
+    push forces with the mass, a push on the written-for robot's base pushes the new one's base,
+    and the gains the new robot's description states (``k_xi``, ``whole_body``) replace the
+    scenario's; times stay. Returns a new Scenario with ``robot`` set to the robot it runs on."""
     from dcm_drake.robot import robot_info
 
     target = robot or scenario.robot
@@ -398,6 +404,8 @@ def resolve_for_robot(scenario: Scenario, robot: Optional[str] = None) -> Scenar
     if target != scenario.robot:
         source = robot_info(scenario.robot)
         _scale(resolved, info.com_height / source.com_height, info.mass / source.mass)
+        # Gains the scenario tuned for its robot give way to those the new robot's description states.
+        _apply_robot_gains(info.description, resolved.controller)
         for push in resolved.pushes:
             if push.body == source.base_body:
                 push.body = ""
