@@ -13,6 +13,7 @@ import sys
 import time
 
 import pytest
+from conftest import needs_robot_data
 
 CHROMIUM, CHROMEDRIVER = shutil.which("chromium"), shutil.which("chromedriver")
 try:
@@ -132,3 +133,31 @@ def test_live_page_push_button_pushes_the_robot(browser):
         if process.poll() is None:
             process.kill()
         process.stdout.close()
+
+
+MESH_VERTICES = """
+let node = viewer.scene_tree;
+for (const name of arguments[0].split('/')) { node = node && node.children[name]; }
+if (!node) { return -1; }
+let count = 0;
+node.object.traverse(o => { if (o.isMesh && o.geometry && o.geometry.attributes.position) {
+    count += o.geometry.attributes.position.count; } });
+return count;
+"""
+
+
+@pytest.mark.parametrize("robot, body", [
+    pytest.param("talos", "talos/leg_left_4_link", marks=needs_robot_data()),
+    pytest.param("g1", "g1_29dof_rev_1_0/left_knee_link", marks=needs_robot_data()),
+])
+def test_recording_shows_the_robots_own_meshes(tmp_path, browser, robot, body):
+    """Talos's and G1's visual meshes (.stl upstream, converted to .obj) are in the recording."""
+    from dcm_drake.cli import main
+
+    record = tmp_path / f"{robot}.html"
+    assert main(["run", "stand", "--robot", robot, "--duration", "0.2", "--record", str(record)]) == 0
+    browser.get(record.as_uri())
+    path = f"drake/visualizer/{body}"
+    assert wait_for(lambda: browser.execute_script("return typeof viewer !== 'undefined'")
+                    and browser.execute_script(MESH_VERTICES, path) > 100), browser.execute_script(MESH_VERTICES, path)
+    assert console_errors(browser) == []
