@@ -232,3 +232,14 @@ def test_robot_gains_replace_those_tuned_for_another_robot(name):
         assert getattr(theirs, field) == value
     if "pelvis_weight" not in stated:
         assert theirs.pelvis_weight == 2.0
+
+
+@pytest.mark.parametrize("name", ["humanoid", *UPSTREAM])
+def test_every_builtin_scenario_builds_for_every_robot(name):
+    """Resolved for the robot, each built-in scenario's plan is within the robot's reach and its
+    diagram builds (the simulations of the walking ones are the slow tests above)."""
+    from dcm_drake.diagram import build_walking_diagram
+    from dcm_drake.scenarios import builtin_scenarios
+
+    for scenario_name in builtin_scenarios():
+        build_walking_diagram(load_scenario(scenario_name, robot=name))
