@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from dcm_drake.sweep_cli import add_sweep_commands
+
 
 def _progress(stream):
     start = time.perf_counter()
@@ -97,7 +99,10 @@ def main(argv=None) -> int:
     run_parser.add_argument("--log", metavar="FILE.npz", help="write the logged signals")
     run_parser.add_argument("--plot", metavar="FILE.png", help="write a DCM/VRP plot (like the paper's Fig. 2)")
     commands.add_parser("list", help="list the built-in scenarios")
+    add_sweep_commands(commands)
     args = parser.parse_args(argv)
+    if hasattr(args, "handler"):  # sweep, envelope
+        return args.handler(args)
     if args.command == "list":
         from dcm_drake.scenarios import builtin_scenarios
 
