@@ -312,7 +312,11 @@ class RecordStore:
         if self.path is not None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             if self.path.is_file():
-                for line in self.path.read_text().splitlines():
+                text = self.path.read_text()
+                if text and not text.endswith("\n"):  # cut off mid-line: the next record starts a new one
+                    with self.path.open("a") as stream:
+                        stream.write("\n")
+                for line in text.splitlines():
                     try:
                         entry = json.loads(line)
                     except json.JSONDecodeError:  # a line cut off by an interruption

@@ -68,8 +68,8 @@ def plot_envelope(result: SweepResult, path) -> None:
     for k, label in enumerate(labels):
         ax = fig.add_subplot(1, len(labels), k + 1, projection="polar")
         rows = [row for row in result.envelope if setting_label(result, row) == label]
-        for phase in dict.fromkeys(row["phase"] for row in rows):
-            line = [row for row in rows if row["phase"] == phase]
+        for phase in dict.fromkeys(row.get("phase") for row in rows):
+            line = [row for row in rows if row.get("phase") == phase]
             angles = [math.radians(row["direction_deg"]) for row in line]
             values = [math.nan if row["max_survived_N_s"] is None else row["max_survived_N_s"] for row in line]
             ax.plot(angles + angles[:1], values + values[:1], "-o", ms=3, label="push" if phase is None else f"phase {phase:g}")
