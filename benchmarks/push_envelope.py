@@ -1,42 +1,26 @@
-"""The push-recovery envelope: the largest impulse survived while walking, by bisection.
+"""The push-recovery envelope: the largest impulse survived while walking, by bisection on Dask.
 
-For pushes at the pelvis (0.1 s of constant force) in several horizontal directions and at
-several phases of a left single support (stance right), with and without step adjustment, it
-finds the largest survived impulse and prints it in N s, N s/kg and as a fraction of the LIP
-capturability bound of METHOD.md section I (``J_max = m d_1 / b``, Koolen et al. 2012), computed for
-our model's own step limits and timing. Writes a polar plot.
+A thin caller of :func:`dcm_drake.sweep.envelope_spec` / :func:`dcm_drake.sweep.run_sweep` (the
+same as ``python -m dcm_drake envelope``) that adds, per row, the impulse in N s/kg and as a
+fraction of the LIP capturability bound of METHOD.md section I (``J_max = m d_1 / b``, Koolen et
+al. 2012), computed for our model's own step limits and timing. Writes into ``--out``: the
+sweep's ``runs.csv``, ``envelope.csv``, ``envelope.png`` and ``envelope_vs_lip.csv``.
 
-    python benchmarks/push_envelope.py [--directions 8] [--phases 0.2 0.5 0.8] [--iterations 6]
-        [--jobs 2] [--png push_envelope.png]
+    python benchmarks/push_envelope.py [--directions 8 | --angles 0 90] [--phases 0.2 0.5 0.8]
+        [--iterations 5] [--workers N | --scheduler ADDRESS] [--out benchmarks/results/push_envelope]
 """
 
 import argparse
 import math
-import multiprocessing
-import sys
-import time
-
 
 from dcm_drake.method.walking_plan import FootstepLimits
 from dcm_drake.robot import HUMANOID
-from dcm_drake.scenarios import load_scenario
-from dcm_drake.simulation import simulate
+from dcm_drake.sweep import Bisection, envelope_spec, run_sweep
+from dcm_drake.sweep_output import write_csv, write_outputs
 
-PUSH_S = 0.1
-MAX_IMPULSE = 60.0  # N s, the bisection's upper end (assumed fatal)
-
-
-def survives(args) -> bool:
-    angle, phase, impulse, adjust = args
-    scenario = load_scenario("walk_push_lateral")
-    scenario.step_adjustment = adjust
-    swing_start = scenario.walking.start_s + scenario.walking.initial_transfer_s + 3 * (
-        scenario.walking.single_support_s + scenario.walking.double_support_s
-    )  # the 4th single support: a left swing
-    push = scenario.pushes[0]
-    push.start_s = swing_start + phase * scenario.walking.single_support_s
-    push.force_N = [impulse / PUSH_S * math.cos(angle), impulse / PUSH_S * math.sin(angle), 0.0]
-    return not simulate(scenario, duration_s=push.start_s + 3.0).fell
+MASS_KG = 75.6
+LIP_COLUMNS = ("step_adjustment", "direction_deg", "phase", "max_survived_N_s", "N_s_per_kg", "lip_bound_N_s", "fraction",
+               "smaller_fell_N_s", "error")
 
 
 def lip_bound(mass, b, step_time, limits: FootstepLimits, angle):
@@ -51,62 +35,59 @@ def lip_bound(mass, b, step_time, limits: FootstepLimits, angle):
     return mass * (r_max + l_max * math.exp(-step_time / b)) / b
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--directions", type=int, default=8, help="evenly spaced push directions")
-    parser.add_argument("--angles", type=float, nargs="*", help="explicit directions [deg] instead")
-    parser.add_argument("--phases", type=float, nargs="+", default=[0.2, 0.5, 0.8])
-    parser.add_argument("--iterations", type=int, default=6)
-    parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--png", default="push_envelope.png")
-    parser.add_argument("--check", type=float, nargs="*", default=[0.5, 0.75, 0.9],
-                        help="after the bisection, also try these fractions of each result (survival "
-                             "need not be monotonic in the impulse); the smallest that fell is printed")
-    args = parser.parse_args()
-    angles = [math.radians(a) for a in args.angles] if args.angles else [2 * math.pi * k / args.directions for k in range(args.directions)]
-    scenario = load_scenario("walk_push_lateral")
-    mass, b = 75.6, scenario.controller.b
-    cases = [(a, p, adjust) for a in angles for p in args.phases for adjust in (True, False)]
-    lo, hi = {c: 0.0 for c in cases}, {c: MAX_IMPULSE for c in cases}
-    start = time.perf_counter()
-    with multiprocessing.Pool(args.jobs) as pool:
-        for it in range(args.iterations):
-            trials = [(a, p, 0.5 * (lo[(a, p, adj)] + hi[(a, p, adj)]), adj) for a, p, adj in cases]
-            for (a, p, impulse, adj), ok in zip(trials, pool.map(survives, trials)):
-                (lo if ok else hi)[(a, p, adj)] = impulse
-            print(f"  bisection {it + 1}/{args.iterations} done ({time.perf_counter() - start:.0f} s)", file=sys.stderr)
-        checks = [(a, p, f * lo[(a, p, adj)], adj) for a, p, adj in cases for f in args.check if lo[(a, p, adj)] > 0]
-        failed = {}
-        for (a, p, impulse, adj), ok in zip(checks, pool.map(survives, checks)):
-            if not ok:
-                failed[(a, p, adj)] = min(impulse, failed.get((a, p, adj), math.inf))
-        print(f"  checks of smaller pushes done ({time.perf_counter() - start:.0f} s)", file=sys.stderr)
-    print(f"largest survived impulse (0.1 s at the pelvis, left single support), resolution {MAX_IMPULSE / 2**args.iterations:.1f} N s")
-    print(f"'smaller fell': the smallest of {args.check} x the result that fell (survival is not monotonic), '-': none")
+def with_lip_bound(result) -> list:
+    """The envelope rows with N s/kg, the LIP bound and the fraction of it."""
+    scenario = result.spec.scenario
+    rows = []
+    for row in result.envelope:
+        bound = lip_bound(MASS_KG, scenario.controller.b, (1.0 - row["phase"]) * scenario.walking.single_support_s,
+                          FootstepLimits(), math.radians(row["direction_deg"]))
+        survived = row["max_survived_N_s"]
+        rows.append({**row, "lip_bound_N_s": bound, "N_s_per_kg": None if survived is None else survived / MASS_KG,
+                     "fraction": None if survived is None else survived / bound})
+    return rows
+
+
+def print_table(rows, resolution) -> None:
+    print(f"largest survived impulse (0.1 s at the pelvis, left single support), resolution {resolution:.2f} N s")
+    print("'smaller fell': the smallest checked fraction of the result that fell (survival is not monotonic), '-': none")
     print(f"{'dir [deg]':>9} {'phase':>5} {'adjust':>7} {'N s':>6} {'N s/kg':>7} {'LIP bound N s':>13} {'fraction':>8} {'smaller fell':>12}")
-    for a, p, adj in cases:
-        bound = lip_bound(mass, b, (1.0 - p) * scenario.walking.single_support_s, FootstepLimits(), a)
-        fell = f"{failed[(a, p, adj)]:.1f}" if (a, p, adj) in failed else "-"
-        print(f"{math.degrees(a):9.0f} {p:5.2f} {str(adj):>7} {lo[(a, p, adj)]:6.1f} {lo[(a, p, adj)] / mass:7.3f} "
-              f"{bound:13.1f} {lo[(a, p, adj)] / bound:8.2f} {fell:>12}")
-    try:
-        import matplotlib
+    for r in rows:
+        fell = "-" if r["smaller_fell_N_s"] is None else f"{r['smaller_fell_N_s']:.1f}"
+        if r["error"]:
+            print(f"{r['direction_deg']:9.0f} {r['phase']:5.2f} {str(r['step_adjustment']):>7} ERROR {r['error']}")
+            continue
+        print(f"{r['direction_deg']:9.0f} {r['phase']:5.2f} {str(r['step_adjustment']):>7} {r['max_survived_N_s']:6.1f} "
+              f"{r['N_s_per_kg']:7.3f} {r['lip_bound_N_s']:13.1f} {r['fraction']:8.2f} {fell:>12}")
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
 
-        fig = plt.figure(figsize=(6, 6))
-        ax = fig.add_subplot(projection="polar")
-        for p in args.phases:
-            for adj, style in ((True, "-o"), (False, "--x")):
-                values = [lo[(a, p, adj)] for a in angles]
-                ax.plot(angles + angles[:1], values + values[:1], style, label=f"phase {p:.1f}, adjust {adj}")
-        ax.set_title("survived impulse [N s] by push direction")
-        ax.legend(fontsize=7, loc="lower left")
-        fig.savefig(args.png, dpi=100)
-        print(f"wrote {args.png}")
-    except ImportError:
-        pass
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--directions", type=int, default=8, help="evenly spaced push directions")
+    p.add_argument("--angles", type=float, nargs="+", help="explicit directions [deg] instead")
+    p.add_argument("--phases", type=float, nargs="+", default=[0.2, 0.5, 0.8])
+    p.add_argument("--iterations", type=int, default=5)
+    p.add_argument("--check", type=float, nargs="*", default=[0.5, 0.75, 0.9])
+    p.add_argument("--workers", type=int, help="LocalCluster workers (default: one per core)")
+    p.add_argument("--scheduler", help="an existing Dask scheduler's address")
+    p.add_argument("--out", default="benchmarks/results/push_envelope")
+    return p
+
+
+def spec_from(args):
+    return envelope_spec(directions=args.directions, phases=args.phases, angles_deg=args.angles,
+                         bisect=Bisection(iterations=args.iterations, check=list(args.check)))
+
+
+def main():
+    args = parser().parse_args()
+    result = run_sweep(spec_from(args), out_dir=args.out, workers=args.workers, scheduler=args.scheduler)
+    rows = with_lip_bound(result)
+    print_table(rows, result.envelope[0]["resolution_N_s"])
+    for path in write_outputs(result, args.out):
+        print(f"wrote {path}")
+    write_csv(f"{args.out}/envelope_vs_lip.csv", LIP_COLUMNS, rows)
+    print(f"wrote {args.out}/envelope_vs_lip.csv; {result.simulated} simulated, {result.wall_time_s:.0f} s wall")
 
 
 if __name__ == "__main__":

@@ -523,7 +523,8 @@ def run_sweep(
     runs, bisections = [], []
     start = time.perf_counter()
     with connect(client, scheduler, workers, dashboard_address) as dask_client:
-        link = dashboard_link(dask_client)
+        own_cluster_without_dashboard = client is None and scheduler is None and dashboard_address is None
+        link = None if own_cluster_without_dashboard else dashboard_link(dask_client)
         if progress:
             print(f"Dask dashboard: {link or 'none'}", file=sys.stderr)
         bar = _Progress(_planned(spec, len(settings)), progress)
