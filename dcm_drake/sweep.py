@@ -41,6 +41,8 @@ from dcm_drake.scenarios import Push, Scenario, load_scenario
 #: Thread counts for the workers' numerical libraries: one simulation per single-threaded process.
 THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 RECORDS_FILE = "records.jsonl"
+#: How long a sweep sent to a scheduler waits for its first worker [s].
+WAIT_FOR_WORKERS_S = 120.0
 #: The record of one simulation. ``dcm_rms_m`` is against the reference the controller tracks
 #: (adapted to the step adjustments when it adjusts); ``landing_error_max_m`` is None without a
 #: touchdown; ``error`` is the exception's text when the point raised (then the others are None).
@@ -408,9 +410,10 @@ class _BisectionRun:
     def __init__(self, runner: _Runner, bisect: Bisection, point, row):
         self.runner, self.bisect, self.point, self.row = runner, bisect, point, row  # point(impulse) -> (scenario, duration)
         self.lo, self.hi, self.step = 0.0, bisect.max_N_s, 0
-        self.fell_at, self.error, self.checks_left = [], None, 0
+        self.fell_at, self.error, self.broken = [], None, False  # broken: a bisection step raised
 
     def start(self) -> None:
+        """Requests the next step: the middle of the bracket."""
         self._request(0.5 * (self.lo + self.hi), "bisect", self._bisected)
 
     def _request(self, impulse, role, then) -> None:
@@ -423,7 +426,7 @@ class _BisectionRun:
     def _bisected(self, impulse, record) -> None:
         self.step += 1
         if record["error"] is not None:
-            self.error = record["error"]
+            self.error, self.broken = record["error"], True
             self.runner.progress.drop(self.bisect.iterations - self.step + len(self.bisect.check))
             return
         if record["survived"]:
@@ -446,7 +449,7 @@ class _BisectionRun:
 
     def result(self) -> dict:
         return {
-            "max_survived_N_s": None if self.error else self.lo,
+            "max_survived_N_s": None if self.broken else self.lo,
             "resolution_N_s": self.bisect.resolution_N_s,
             "smaller_fell_N_s": min(self.fell_at) if self.fell_at else None,
             "error": self.error,
@@ -484,6 +487,10 @@ def connect(client=None, scheduler: str | None = None, workers: int | None = Non
         yield client
     elif scheduler is not None:
         with Client(scheduler, timeout="30s") as connected:
+            try:  # a scheduler without workers would leave the sweep waiting for ever
+                connected.wait_for_workers(1, timeout=WAIT_FOR_WORKERS_S)
+            except TimeoutError:
+                raise TimeoutError(f"scheduler {scheduler}: no worker joined within {WAIT_FOR_WORKERS_S:g} s") from None
             yield connected
     else:
         n = (os.cpu_count() or 1) if workers is None else workers

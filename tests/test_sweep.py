@@ -180,9 +180,10 @@ def test_cli_rejects_bad_spec_before_running(tmp_path):
     assert run.returncode == 2
     assert "controller has no field 'kxi'" in run.stderr
     assert not (tmp_path / "out").exists()  # nothing ran
-    run = subprocess.run([sys.executable, "-m", "dcm_drake", "envelope", "--robot", "nonexistent_robot_field_test",
-                          "--out", str(tmp_path / "out"), "--directions", "0"], capture_output=True, text=True, timeout=120)
-    assert run.returncode == 2 and "error:" in run.stderr
+    run = subprocess.run([sys.executable, "-m", "dcm_drake", "envelope", "--directions", "0", "--out", str(tmp_path / "out")],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2 and "push.directions_deg: empty" in run.stderr
+    assert not (tmp_path / "out").exists()
 
 
 @pytest.fixture(scope="module")
