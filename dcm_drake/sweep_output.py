@@ -64,6 +64,7 @@ def plot_envelope(result: SweepResult, path) -> None:
     """One polar axes per setting: the largest survived impulse by direction, a line per phase."""
     plt = _pyplot()
     labels = list(dict.fromkeys(setting_label(result, row) for row in result.envelope))
+    top = max([row["max_survived_N_s"] or 0.0 for row in result.envelope] + [1.0])  # one scale for all settings
     fig = plt.figure(figsize=(5.5 * len(labels), 5.8))
     for k, label in enumerate(labels):
         ax = fig.add_subplot(1, len(labels), k + 1, projection="polar")
@@ -73,6 +74,7 @@ def plot_envelope(result: SweepResult, path) -> None:
             angles = [math.radians(row["direction_deg"]) for row in line]
             values = [math.nan if row["max_survived_N_s"] is None else row["max_survived_N_s"] for row in line]
             ax.plot(angles + angles[:1], values + values[:1], "-o", ms=3, label="push" if phase is None else f"phase {phase:g}")
+        ax.set_rlim(0.0, 1.05 * top)
         ax.set_title(label, fontsize=9)
         ax.legend(fontsize=7, loc="lower left")
     fig.suptitle("largest survived impulse [N s] by push direction (0 deg: forward, 90 deg: left)")
