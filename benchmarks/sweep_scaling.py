@@ -57,6 +57,12 @@ def comparison(result) -> list:
     return [f"envelope vs reference: {within} of {len(result.envelope)} rows within the resolution {resolution:.2f} N s", *lines]
 
 
+def _busy(result) -> float:
+    """Sum of the simulations' own wall times [s]: over the sweep's wall time, the mean number of
+    workers busy (below the worker count: scheduling gaps; longer tasks: CPU shared with others)."""
+    return sum(row["wall_time_s"] for row in result.runs)
+
+
 def timed_run(spec, workers):
     out = Path(tempfile.mkdtemp(prefix=f"sweep_scaling_{workers}w_"))  # fresh: nothing to resume
     before = load_average()
@@ -84,6 +90,8 @@ def main():
         f"1 worker : {one.wall_time_s:7.1f} s wall ({one.simulated} simulated); load averages (1, 5, 15 min) before {one_before}, after {one_after}",
         f"2 workers: {two.wall_time_s:7.1f} s wall ({two.simulated} simulated); load averages before {two_before}, after {two_after}",
         f"ratio 2 workers / 1 worker: {two.wall_time_s / one.wall_time_s:.3f}",
+        *(f"{n} worker(s): mean task wall time {busy / len(r.runs):.1f} s, tasks in flight on average (sum of task"
+          f" wall times / wall time) {busy / r.wall_time_s:.2f}" for n, r, busy in ((1, one, _busy(one)), (2, two, _busy(two)))),
         f"tables of 1 and 2 workers identical (all fields but wall time): {same}",
         *comparison(two),
     ]
