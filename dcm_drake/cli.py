@@ -25,6 +25,8 @@ from pathlib import Path
 import numpy as np
 
 from dcm_drake._version import __version__
+from dcm_drake.sweep_cli import add_sweep_commands
+
 
 EXIT_FELL, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 1, 2, 3, 130
 
@@ -292,6 +294,7 @@ def build_parser() -> argparse.ArgumentParser:
         sub = commands.add_parser(command.name, help=command.help, description=command.help, parents=[common])
         command.configure(sub)
         sub.set_defaults(handler=command.handler)
+    add_sweep_commands(commands, parents=[common])
     return parser
 
 

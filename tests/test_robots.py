@@ -243,3 +243,14 @@ def test_every_builtin_scenario_builds_for_every_robot(name):
 
     for scenario_name in builtin_scenarios():
         build_walking_diagram(load_scenario(scenario_name, robot=name))
+
+
+@pytest.mark.parametrize("name", UPSTREAM)
+def test_a_sweep_over_robots_resolves_the_scenario_for_each(name):
+    from dcm_drake.sweep import make_spec, setting_scenario
+
+    spec = make_spec(load_scenario("walk_push_lateral"), {"robot": ["humanoid", name]})
+    ours, theirs = (setting_scenario(spec, setting) for setting in spec.settings())
+    assert (ours.robot, theirs.robot) == ("humanoid", name)
+    assert theirs.walking.step_length == pytest.approx(load_scenario("walk_push_lateral", robot=name).walking.step_length)
+    assert theirs.walking.step_length != pytest.approx(ours.walking.step_length)
