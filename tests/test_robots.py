@@ -49,6 +49,9 @@ def test_description_outside_the_package_loads_and_simulates(tmp_path):
     result = simulate(scenario, duration_s=0.5)
     assert not result.fell
     assert result.robot.name == "humanoid"
+    # named in a scenario file, relative to it
+    (tmp_path / "mine.yaml").write_text(f"name: mine\nrobot: {path.name}\nduration_s: 0.5\n")
+    assert load_scenario(tmp_path / "mine.yaml").robot == str(path)
 
 
 @pytest.mark.parametrize(

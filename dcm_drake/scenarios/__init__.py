@@ -371,13 +371,21 @@ def load_scenario(name_or_path, robot: Optional[str] = None) -> Scenario:
         raise ScenarioError(f"{path}: not valid YAML{where}: {getattr(error, 'problem', None) or error}") from None
     try:
         _check_schema({} if data is None else data, Scenario)
-        written_for = _load(path, Scenario()).robot
+        written_for = _robot_relative_to(path, _load(path, Scenario()).robot)
         scenario = _load(path, robot_defaults(robot or written_for))
         scenario.robot = written_for
         scenario.validate()
     except (ValueError, RuntimeError) as error:
         raise ScenarioError(f"{path}: {error}") from None
     return resolve_for_robot(scenario, robot)
+
+
+def _robot_relative_to(scenario_file: Path, robot: str) -> str:
+    """A robot description path in a scenario file is relative to that file (a name stays a name)."""
+    candidate = Path(robot)
+    if (candidate.suffix or "/" in robot) and not candidate.is_absolute():
+        return str(scenario_file.parent / candidate)
+    return robot
 
 
 def _load(path: Path, defaults: Scenario) -> Scenario:
