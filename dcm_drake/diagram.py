@@ -41,7 +41,7 @@ from dcm_drake.method.walking_plan import (
 from dcm_drake.robot import RobotInfo, build_robot_plant
 from dcm_drake.scenarios import GRAVITY, Scenario, resolve_for_robot
 from dcm_drake.systems.disturbance_observer import DisturbanceObserver
-from dcm_drake.systems.centroidal import CentroidalStateEstimator
+from dcm_drake.systems.centroidal import CentroidalStateEstimator, MeasuredKinematics
 from dcm_drake.systems.dcm_tracking import DcmTrackingController
 from dcm_drake.systems.meshcat_overlay import POINTS, MeshcatOverlay
 from dcm_drake.systems.planner import DcmPlanner
@@ -168,13 +168,16 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
     planner = builder.AddNamedSystem(
         "planner", DcmPlanner(plan, swing, period=CONTROL_PERIOD, start_time_s=scenario.walking.start_s)
     )
-    estimator = builder.AddNamedSystem("estimator", CentroidalStateEstimator(plant, b))
+    # One evaluation of the model per measured state, shared by the estimator and the controller.
+    kinematics = MeasuredKinematics(plant)
+    estimator = builder.AddNamedSystem("estimator", CentroidalStateEstimator(plant, b, kinematics))
     tracking = builder.AddNamedSystem(
         "dcm_tracking", DcmTrackingController(b, scenario.controller.k_xi, mass=estimator.mass)
     )
     params = dataclasses.replace(scenario.controller.whole_body, b=b)
     controller = builder.AddNamedSystem(
-        "whole_body_controller", WholeBodyController(plant, params, robot=robot, period=CONTROL_PERIOD)
+        "whole_body_controller", WholeBodyController(plant, params, robot=robot, period=CONTROL_PERIOD,
+                                                     kinematics=kinematics)
     )
     pushes = builder.AddNamedSystem("pushes", ExternalPushes(plant, scenario.pushes))
 

@@ -36,9 +36,40 @@ from dataclasses import dataclass
 
 import daqp
 import numpy as np
+from threadpoolctl import ThreadpoolController
 
 #: DAQP's infinity: bounds at +-INF are never activated.
 INF = 1e30
+
+
+class SingleThreadedBlas:
+    """A reusable context manager: numpy's BLAS/LAPACK on one thread inside it.
+
+    The whole-body QP's matrices are tiny (tens of rows): a multithreaded BLAS spends more on
+    waking its threads than it saves (``np.linalg.solve`` of the reduction took 44 us with
+    OpenBLAS's threads, 17 us with one), and its spinning threads take the cores the simulation
+    runs on. Limiting the thread count around the controller's update only (threadpoolctl,
+    at a few microseconds a tick) leaves the user's process-wide setting alone everywhere else;
+    ``OPENBLAS_NUM_THREADS=1`` etc. in the environment make it a no-op.
+    """
+
+    def __init__(self):
+        self._libraries = ThreadpoolController().select(user_api="blas").lib_controllers
+        self._saved = []
+
+    def __enter__(self):
+        for library in self._libraries:
+            threads = library.num_threads
+            if threads != 1:
+                self._saved.append((library, threads))
+                library.set_num_threads(1)
+        return self
+
+    def __exit__(self, *exc):
+        while self._saved:
+            library, threads = self._saved.pop()
+            library.set_num_threads(threads)
+        return False
 
 
 def _as_slice(indices):
@@ -114,17 +145,25 @@ class _Configuration:
         self.o = np.setdiff1d(np.arange(qp.nv), self.u)
         self.nu_, self.no = len(self.u), len(self.o)
         self.nz = nz = nfs + self.no
-        # T maps z to vdot: vdot = T z + t; the o rows are a constant identity block.
-        self.T = np.zeros((qp.nv, nz))
-        self.T[self.o, nfs:] = np.eye(self.no)
-        self.t = np.zeros(qp.nv)
+        #: Velocity indices in the order [u, o]: one gather puts E's columns into that order.
+        self.perm = np.concatenate([self.u, self.o])
+        self.E = np.zeros((self.nu_, qp.nv))  # the rows of K u = ..., in the plant's columns
+        self.E_perm = np.zeros((self.nu_, qp.nv))  # ... in the columns [u, o]: K = E_perm[:, :nu]
         # Right-hand side of K [P Q p] = RHS; the constant zero block stays zero.
         self.rhs = np.zeros((self.nu_, nz + 1))
-        self.E = np.zeros((self.nu_, qp.nv))
+        # T_ext = [T t] maps [z; 1] to vdot: vdot = T z + t; its o rows are a constant identity block.
+        self.T_ext = np.zeros((qp.nv, nz + 1))
+        self.T_ext[self.o, nfs:nz] = np.eye(self.no)
+        self.T, self.t = self.T_ext[:, :nz], self.T_ext[:, nz]
+        # [H_vv; M_a] T_ext and the gradient g_v beside it, then T_ext^T times its top: one product each.
+        self.Y = np.zeros((qp.nv + qp.n_act, nz + 2))
+        self.C = np.zeros((nz + 1, nz + 2))
         # Constant force-block Hessian and gradient weights.
         n_pts = len(points)
         S = np.tile(np.eye(3), (1, n_pts))
-        self.H_ff = qp.w_force_sum * S.T @ S + qp.w_force_reg * np.eye(nfs)
+        self.H_const = np.zeros((nz, nz))  # the force block's constant Hessian, zero elsewhere
+        self.H_const[:nfs, :nfs] = qp.w_force_sum * S.T @ S + qp.w_force_reg * np.eye(nfs)
+        self.force_sum_gradient = -qp.w_force_sum * S.T  # g[:nfs] = this @ force_sum_des + ...
         # Constraints: friction rows (constant), torque rows (per tick).
         n_fric = 4 * n_pts
         self.r_tau = slice(n_fric, n_fric + qp.n_act)
@@ -140,6 +179,10 @@ class _Configuration:
         #: Rows of z bounded by a joint limit, and their positions in ``qp.joints``.
         self.z_limited = nfs + np.flatnonzero(limited)
         self.j_limited = np.searchsorted(qp.joints, self.o[limited])
+        if qp.has_limits:  # bounds 2 (q_max - q - h v) / h^2: the constant parts
+            scale = 2.0 / qp.limit_horizon**2
+            self.limit_upper, self.limit_lower = scale * qp.q_upper[self.j_limited], scale * qp.q_lower[self.j_limited]
+            self.limit_scale = scale
         m = n_simple + len(self.A)
         self.bu = np.full(m, INF)
         self.bl = np.full(m, -INF)
@@ -241,14 +284,25 @@ class WholeBodyQp:
         self._H_vv = np.zeros((self.nv, self.nv))
         self._g_v = np.zeros(self.nv)
         self._Wtask_J = np.zeros((self.n_task, self.nv))
+        self._stack = np.zeros((self.nv + self.n_act, self.nv))  # [H_vv; M_a]
+        self.n_fb = len(self.fb)
+        self._joints = _as_slice(self.joints)
+        self._neg_tau_limits = -self.tau_limits
         self._configs = {}
         self.t_assembly = self.t_solve = 0.0  # last solve's timings [s]
 
     def _configuration(self, contact) -> _Configuration:
+        fast = isinstance(contact, np.ndarray) and contact.dtype == np.bool_
+        if fast:  # the controller's case: a bool array, looked up by its bytes
+            config = self._configs.get(contact.tobytes())
+            if config is not None:
+                return config
         key = tuple(map(bool, contact))
         config = self._configs.get(key)
         if config is None:
             config = self._configs[key] = _Configuration(self, key)
+        if fast:
+            self._configs[contact.tobytes()] = config
         return config
 
     def solve(
@@ -284,52 +338,56 @@ class WholeBodyQp:
         """
         t0 = time.perf_counter()
         c = self._configuration(contact)
-        nfs, nz = c.nfs, c.nz
-        # Acceleration-space cost: H_vv, g_v.
+        nfs, nz, nv, n_fb = c.nfs, c.nz, self.nv, self.n_fb
+        # Acceleration-space cost H_vv, g_v: into the stack [H_vv; M_a] (rows of Y's product).
+        S, Y = self._stack, c.Y
         WJ = np.multiply(task_w[:, None], task_J, out=self._Wtask_J)
-        H_vv = np.add(self._H_vv_const, task_J.T @ WJ, out=self._H_vv)
-        g_v = np.negative(task_rhs @ WJ, out=self._g_v)
-        g_v[self.joints] -= self._posture_w * posture_rhs
+        H_vv = np.matmul(task_J.T, WJ, out=S[:nv])
+        H_vv += self._H_vv_const
+        np.take(M, self.act, axis=0, out=S[nv:])
+        g_v = np.matmul(task_rhs, WJ, out=Y[:nv, nz + 1])
+        np.negative(g_v, out=g_v)
+        g_v[self._joints] -= self._posture_w * posture_rhs
 
         # Eliminate u = [floating base, stance legs]: K u = [J_b^T f - M_bo vdot_o - h_b; rhs].
-        E = c.E
-        n_fb = len(self.fb)
-        fb = self._fb
+        E, rhs, fb = c.E, c.rhs, self._fb
         E[:n_fb] = M[fb]
         E[n_fb:] = foot_J[c.eq_foot_rows]
-        rhs = c.rhs
+        E_perm = np.take(E, c.perm, axis=1, out=c.E_perm)
         Jc_s = Jc[c.f_cols]
         rhs[:n_fb, :nfs] = Jc_s[:, fb].T
-        np.negative(E[:, c.o], out=rhs[:, nfs:nz])
+        np.negative(E_perm[:, c.nu_:], out=rhs[:, nfs:nz])
         np.negative(h[fb], out=rhs[:n_fb, nz])
         rhs[n_fb:, nz] = foot_rhs[c.eq_foot_rows]
         try:
-            X = np.linalg.solve(E[:, c.u], rhs)
+            X = np.linalg.solve(E_perm[:, :c.nu_], rhs)
         except np.linalg.LinAlgError:
             self.t_assembly, self.t_solve = time.perf_counter() - t0, 0.0
             return self._failed(-100)
-        T, t = c.T, c.t
-        T[c.u] = X[:, :nz]
-        t[c.u] = X[:, nz]
+        T_ext = c.T_ext
+        T_ext[c.u] = X
 
-        # Reduced cost.
-        HT = H_vv @ T
-        H = np.matmul(T.T, HT, out=c.H)
-        H[:nfs, :nfs] += c.H_ff
-        g = np.matmul(T.T, H_vv @ t + g_v, out=c.g)
-        g[:nfs].reshape(-1, 3)[:] -= self.w_force_sum * force_sum_des
+        # Reduced cost and torque rows, from two products: Y = [H_vv; M_a] T_ext (beside g_v), and
+        # T_ext^T Y_top = [[T^T H_vv T, T^T H_vv t, T^T g_v], ...].
+        np.matmul(S, T_ext, out=Y[:, :nz + 1])
+        C = np.matmul(T_ext.T, Y[:nv], out=c.C)
+        H = np.add(C[:nz, :nz], c.H_const, out=c.H)
+        g = np.add(C[:nz, nz], C[:nz, nz + 1], out=c.g)
+        g[:nfs] += c.force_sum_gradient @ force_sum_des
         # Torque rows: tau = M_a T z + (M_a t + h_a) - J_a^T f.
-        M_a = M[self.act]
-        A_tau = np.matmul(M_a, T, out=c.A[c.r_tau])
-        A_tau[:, :nfs] -= Jc_s[:, self.act].T
-        tau_offset = M_a @ t + h[self.act]
-        c.bu[c.b_tau] = self.tau_limits - tau_offset
-        c.bl[c.b_tau] = -self.tau_limits - tau_offset
+        A_tau = c.A[c.r_tau]
+        A_tau[:] = Y[nv:, :nz]
+        A_tau[:, :nfs] -= np.take(Jc_s, self.act, axis=1).T
+        tau_offset = Y[nv:, nz] + h[self.act]
+        np.subtract(self.tau_limits, tau_offset, out=c.bu[c.b_tau])
+        np.subtract(self._neg_tau_limits, tau_offset, out=c.bl[c.b_tau])
         if len(c.z_limited):
-            j, h2 = c.j_limited, self.limit_horizon
-            drift = q_joints[j] + h2 * v_joints[j]
-            c.bu[c.z_limited] = (2.0 / h2**2) * (self.q_upper[j] - drift)
-            c.bl[c.z_limited] = np.minimum((2.0 / h2**2) * (self.q_lower[j] - drift), c.bu[c.z_limited])
+            j = c.j_limited
+            drift = q_joints[j] + self.limit_horizon * v_joints[j]
+            drift *= c.limit_scale
+            upper = c.limit_upper - drift
+            c.bu[c.z_limited] = upper
+            c.bl[c.z_limited] = np.minimum(c.limit_lower - drift, upper)
 
         t1 = time.perf_counter()
         self.t_assembly = t1 - t0
@@ -352,7 +410,7 @@ class WholeBodyQp:
             return self._failed(exitflag, info.get("iterations", 0))
         forces = np.zeros(self.nf)
         forces[c.f_cols] = z[:nfs]  # (swinging feet stay 0)
-        vdot = T @ z + t
+        vdot = c.T @ z + c.t
         tau = A_tau @ z + tau_offset
         return QpResult(True, int(exitflag), int(info["iterations"]), vdot,
                         forces.reshape(self.nc, 3), tau)

@@ -17,11 +17,12 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dcm_drake.control.qp import ContactSurface, WholeBodyQp, orientation_pd, rpy_to_rotation
+from dcm_drake.control.qp import ContactSurface, SingleThreadedBlas, WholeBodyQp, orientation_pd, rpy_to_rotation
 from dcm_drake.method.observer import compensated_contact_force
 from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.method.walking_plan import SIDES
 from dcm_drake.robot import RobotInfo, robot_info
+from dcm_drake.systems.centroidal import MeasuredKinematics
 
 
 @dataclass
@@ -129,6 +130,9 @@ class WholeBodyController(LeafSystem):
         robot: the robot's :class:`~dcm_drake.robot.RobotInfo` (names, contact points, standing
             pose, posture weights); default: the built-in humanoid.
         period: update period [s].
+        kinematics: a :class:`~dcm_drake.systems.centroidal.MeasuredKinematics` of ``plant``
+            shared with the estimator, so the model is evaluated once per measured state (default:
+            its own).
 
     Input ports:
         ``plant_state`` (nq + nv), ``vrp_cmd`` (3, world, [m]),
@@ -163,7 +167,8 @@ class WholeBodyController(LeafSystem):
     """
 
     def __init__(self, plant, params: WholeBodyControllerParams = WholeBodyControllerParams(),
-                 robot: RobotInfo | None = None, period: float = 1e-3):
+                 robot: RobotInfo | None = None, period: float = 1e-3,
+                 kinematics: MeasuredKinematics | None = None):
         super().__init__()
         if not (np.isfinite(period) and period > 0.0):
             raise ValueError(f"period must be finite and positive, got {period}")
@@ -185,7 +190,10 @@ class WholeBodyController(LeafSystem):
         if names != tuple(info.actuated_joint_names):
             raise ValueError(f"plant actuators (of joints {names}) do not match "
                              f"robot.actuated_joint_names {tuple(info.actuated_joint_names)}")
-        self._ctx = plant.CreateDefaultContext()
+        if kinematics is not None and kinematics.plant is not plant:
+            raise ValueError("kinematics must be a MeasuredKinematics of the same plant")
+        self._kinematics = kinematics or MeasuredKinematics(plant)
+        self._ctx = self._kinematics.default_context
         if len(plant.GetFloatingBaseBodies()) != 1:
             raise ValueError("the plant must have exactly one floating base body")
         pelvis = plant.GetBodyByName(info.base_body)
@@ -264,10 +272,14 @@ class WholeBodyController(LeafSystem):
         self._task_w[0:3] = p.pelvis_weight
         self._task_w[3:self._feet_row0] = p.torso_weight
         self._task_J[0:3, fb[:3]] = np.eye(3)  # pelvis rows (overwritten if not trivial)
-        self._x_cached = None  # bytes of the state last set in self._ctx
         self._zero3 = np.zeros(3)
         self._rpy_cached, self._R_des = None, None
+        self._swing_yaw = [(None, None)] * len(SIDES)  # per foot: (yaw, its level-sole rotation)
         self._pelvis_rows = self._pelvis_is_world_velocity_base(fb)
+        self._kinematics.invalidate()  # (the check above set states in the shared context)
+        # F_des = (m / b^2)(com - vrp_cmd) - m g_vec - F_hat: the constant factor and term.
+        self._force_gain, self._weight_force = self._mass / params.b**2, -self._mass * self._g_vec
+        self._blas = SingleThreadedBlas()
         # An upper-body frame of a body on a revolute joint directly on the base: its angular
         # Jacobian row block is the base's plus the joint axis (in world) in the joint's column,
         # computed without queries (``None``: general Jacobian queries each tick).
@@ -334,7 +346,8 @@ class WholeBodyController(LeafSystem):
         # One sum per input: NaN/inf anywhere makes it non-finite.
         if math.isfinite(x.sum() + vrp.sum() + perturbation.sum() + foot_refs.sum() + rpy.sum()
                          + contact_state.sum()):
-            result = self.solve_qp(x, vrp, perturbation, contact_state > 0.5, foot_refs, rpy)
+            with self._blas:  # tiny matrices: BLAS threads cost more than they save
+                result = self.solve_qp(x, vrp, perturbation, contact_state > 0.5, foot_refs, rpy)
         self.last_result = result
         if result is not None and result.success and math.isfinite(result.tau.sum()):
             # Safety only: the QP already keeps |tau| <= torque_limit_fraction * limit.
@@ -374,7 +387,7 @@ class WholeBodyController(LeafSystem):
         return weights
 
     def _joint_on_base(self, frame, fb):
-        """``(joint, velocity index, axis in its frame)`` if ``frame`` is the body frame of a body
+        """``(joint, velocity index, axis in the base's frame)`` if ``frame`` is the body frame of a body
         on a revolute joint directly on the (world-velocity) base, else None."""
         plant, body = self._plant, frame.body()
         if not (self._pelvis_rows and frame.index() == body.body_frame().index()):
@@ -383,7 +396,9 @@ class WholeBodyController(LeafSystem):
             joint = plant.get_joint(i)
             if (joint.child_body().index() == body.index() and joint.type_name() == "revolute"
                     and joint.parent_body().index() == self._pelvis.index()):
-                return joint, joint.velocity_start(), np.asarray(joint.revolute_axis(), dtype=float)
+                # The axis in the base's frame: the joint frame on the base is fixed in it.
+                R_PF = joint.frame_on_parent().GetFixedPoseInBodyFrame().rotation().matrix()
+                return joint, joint.velocity_start(), R_PF @ np.asarray(joint.revolute_axis(), dtype=float)
         return None
 
     def _pelvis_is_world_velocity_base(self, fb) -> bool:
@@ -411,51 +426,51 @@ class WholeBodyController(LeafSystem):
         ``contact`` is a bool sequence [left, right]; the other arguments are the input ports'
         values."""
         t0 = time.perf_counter()
-        plant, ctx, W, p = self._plant, self._ctx, self._world, self._params
+        plant, W, p = self._plant, self._world, self._params
+        # (No copies for the ports' float arrays: asarray returns them as they are.)
+        x, rpy_ref, perturbation = (np.asarray(a, dtype=float) for a in (x, rpy_ref, perturbation))
+        contact = np.asarray(contact, dtype=bool)
         kV = JacobianWrtVariable.kV
         zero3 = self._zero3
-        key = x.tobytes()
-        if key != self._x_cached:
-            plant.SetPositionsAndVelocities(ctx, x)
-            self._x_cached = key
+        ctx = self._kinematics.context(x)
         v = x[self._nq:]
         M = plant.CalcMassMatrix(ctx)
         h = plant.CalcBiasTerm(ctx)
         h -= plant.CalcGravityGeneralizedForces(ctx)
         h += self._damping * v
-        if perturbation.any():  # F_hat on the floating base, at the pelvis origin (class docs)
+        if perturbation is not zero3 and perturbation.any():  # F_hat on the floating base, at the pelvis origin
             J_pelvis = plant.CalcJacobianTranslationalVelocity(
                 ctx, kV, self._pelvis.body_frame(), zero3, W, W)
             h -= J_pelvis.T @ perturbation
-        com = plant.CalcCenterOfMassPositionInWorld(ctx)
+        com = self._kinematics.com(x)
 
         task_J, task_rhs, task_w = self._task_J, self._task_rhs, self._task_w
         # Pelvis and torso orientation (angular rows of their spatial Jacobians).
-        rpy_key = tuple(rpy_ref)
+        rpy_key = rpy_ref.tobytes()
         if rpy_key != self._rpy_cached:
             self._R_des, self._rpy_cached = rpy_to_rotation(rpy_ref), rpy_key
         R_des = self._R_des
-        pelvis = self._pelvis.body_frame()
         if self._pelvis_rows:
-            R = plant.EvalBodyPoseInWorld(ctx, self._pelvis).rotation().matrix()
-            task_rhs[0:3] = orientation_pd(R, v[0:3], R_des, p.pelvis_kp, p.pelvis_kd)
+            R_pelvis = plant.EvalBodyPoseInWorld(ctx, self._pelvis).rotation().matrix()
+            task_rhs[0:3] = orientation_pd(R_pelvis, v[0:3], R_des, p.pelvis_kp, p.pelvis_kd)
         else:
-            self._frame_orientation_task(pelvis, 0, v, R_des, p.pelvis_kp, p.pelvis_kd)
+            self._frame_orientation_task(self._pelvis.body_frame(), 0, v, R_des, p.pelvis_kp, p.pelvis_kd)
         for k, frame in enumerate(self._upper_frames):
             row = 3 + 3 * k
             if self._upper_joints[k] is None:
                 self._frame_orientation_task(frame, row, v, R_des, p.torso_kp, p.torso_kd)
                 continue
-            joint, v_index, axis_F = self._upper_joints[k]
+            joint, v_index, axis_P = self._upper_joints[k]
             # w_upper = w_base + a qd (a: joint axis in world); bias = w_base x a qd.
-            a = joint.frame_on_parent().CalcRotationMatrixInWorld(ctx).matrix() @ axis_F
+            a = R_pelvis @ axis_P
             w_pelvis = v[0:3]
             qd = v[v_index]
             task_J[row:row + 3, v_index] = a
             R = plant.EvalBodyPoseInWorld(ctx, frame.body()).rotation().matrix()
-            rhs = orientation_pd(R, w_pelvis + a * qd, R_des, p.torso_kp, p.torso_kd)
+            a_qd = a * qd
+            rhs = orientation_pd(R, w_pelvis + a_qd, R_des, p.torso_kp, p.torso_kd)
             wx, wy, wz = w_pelvis.tolist()
-            ax, ay, az = (a * qd).tolist()
+            ax, ay, az = a_qd.tolist()
             rhs[0] -= wy * az - wz * ay
             rhs[1] -= wz * ax - wx * az
             rhs[2] -= wx * ay - wy * ax
@@ -485,8 +500,7 @@ class WholeBodyController(LeafSystem):
                 ref = foot_refs[10 * i:10 * i + 10]
                 a_lin = ref[6:9] + p.swing_kp * (ref[0:3] - X.translation()) \
                     + p.swing_kd * (ref[3:6] - V[3:])
-                a_ang = orientation_pd(X.rotation().matrix(), V[:3],
-                                       rpy_to_rotation((0.0, 0.0, ref[9])),
+                a_ang = orientation_pd(X.rotation().matrix(), V[:3], self._level_sole(i, ref[9]),
                                        p.swing_rot_kp, p.swing_rot_kd)
                 task_J[t0_:t0_ + 6] = J
                 task_rhs[t0_:t0_ + 3] = a_ang - bias[:3]
@@ -495,7 +509,9 @@ class WholeBodyController(LeafSystem):
 
         posture_rhs = p.posture_kp * (self._q_nominal - x[self._q_index]) \
             - p.posture_kd * v[self.qp.joints]
-        F_des = self.desired_contact_force(com, vrp_cmd, perturbation)
+        F_des = self._force_gain * (com - vrp_cmd) + self._weight_force  # desired_contact_force
+        if perturbation is not zero3:
+            F_des -= perturbation
         t1 = time.perf_counter()
         result = self.qp.solve(M, h, Jc, contact, foot_J, foot_rhs,
                                task_J, task_rhs, task_w, posture_rhs, F_des,
@@ -504,8 +520,16 @@ class WholeBodyController(LeafSystem):
             self.timings.append((t1 - t0, self.qp.t_assembly, self.qp.t_solve))
         return result
 
+    def _level_sole(self, i, yaw):
+        """The level sole rotation of yaw ``yaw`` for foot ``i`` (kept while the yaw stays)."""
+        cached_yaw, R = self._swing_yaw[i]
+        if yaw != cached_yaw:
+            R = rpy_to_rotation((0.0, 0.0, yaw))
+            self._swing_yaw[i] = (yaw, R)
+        return R
+
     def _frame_orientation_task(self, frame, row, v, R_des, kp, kd):
-        plant, ctx, W = self._plant, self._ctx, self._world
+        plant, ctx, W = self._plant, self._kinematics.default_context, self._world
         kV = JacobianWrtVariable.kV
         J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._zero3, W, W)[:3]
         bias = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._zero3, W, W).rotational()
