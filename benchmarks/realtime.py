@@ -1,69 +1,76 @@
 """Wall time per simulated second of scenario diagrams, next to the bare plant in the same run.
 
-The baseline is the bare plant holding the same standing pose with a C++ joint PD (no Python in
-the loop): the ratio shows what our planner + DCM law + whole-body QP cost on top of Drake's
-contact simulation. Also prints the whole-body controller's and the planner's median tick cost,
-timed on fresh states along the simulation.
+The baseline is the bare plant holding the same standing pose with Drake's built-in joint PD (no
+Python in the loop): the ratio shows what our planner + DCM law + whole-body QP cost on top of
+Drake's contact simulation. Each line gives the wall time and the process's CPU time per
+simulated second and both ratios to the baseline: on a machine shared with other simulations the
+wall clock also counts the waits for a core, so the CPU-time ratio is the steadier one (on an idle
+machine the two agree). Then the cost per 1 ms tick of each subsystem (CPU time of its Python
+callbacks, less the upstream calculations they trigger; ``_system_timers``), and what is left:
+the plant, SceneGraph and Drake's framework in C++. The timers (about a microsecond a callback)
+are in every diagram of the run, so the ratios include them.
 
-    python benchmarks/realtime.py [--robot humanoid] [--seconds 3] [--scenarios stand]
+    python benchmarks/realtime.py [--robot humanoid] [--seconds 3]
+        [--scenarios stand walk_forward walk_push_lateral]
 """
 
 import argparse
-import statistics
+import os
+import sys
 import time
+from pathlib import Path
 
 from pydrake.systems.analysis import Simulator
 
-from dcm_drake.baseline import pd_standing_diagram
-from dcm_drake.diagram import build_walking_diagram
-from dcm_drake.scenarios import load_scenario
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _system_timers  # noqa: E402
+
+from dcm_drake.baseline import pd_standing_diagram  # noqa: E402
+from dcm_drake.diagram import CONTROL_PERIOD, build_walking_diagram  # noqa: E402
+from dcm_drake.scenarios import load_scenario  # noqa: E402
+
+PLANT = "plant + framework (C++)"
 
 
-def wall_per_sim_second(diagram, seconds, set_initial=None):
+def costs_per_sim_second(diagram, seconds, set_initial=None):
+    """``(wall, cpu)`` seconds per simulated second of ``diagram`` from its initial state."""
     simulator = Simulator(diagram)
     if set_initial is not None:
         set_initial(simulator.get_mutable_context())
     simulator.Initialize()
-    start = time.perf_counter()
+    _system_timers.reset()
+    start, cpu_start = time.perf_counter(), time.process_time()
     simulator.AdvanceTo(seconds)
-    return (time.perf_counter() - start) / seconds, simulator
-
-
-def tick_costs(diagram, simulator, names, ticks=400):
-    """Median cost [s] of each named subsystem's periodic update, on fresh states of a running sim."""
-    context = simulator.get_mutable_context()
-    samples = {name: [] for name in names}
-    for _ in range(ticks):
-        simulator.AdvanceTo(context.get_time() + 1e-3)
-        for name in names:
-            system = diagram.GetSubsystemByName(name)
-            sub_context = system.GetMyContextFromRoot(context)
-            start = time.perf_counter()
-            system.EvalUniquePeriodicDiscreteUpdate(sub_context)
-            samples[name].append(time.perf_counter() - start)
-    return {name: statistics.median(values) for name, values in samples.items()}
+    return (time.perf_counter() - start) / seconds, (time.process_time() - cpu_start) / seconds
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=3.0, help="simulated seconds per run")
-    parser.add_argument("--scenarios", nargs="+", default=["stand", "walk_forward"])
+    parser.add_argument("--scenarios", nargs="+", default=["stand", "walk_forward", "walk_push_lateral"])
     parser.add_argument("--robot", default="humanoid", help="built-in robot name or description YAML")
     args = parser.parse_args()
+    _system_timers.install()
 
     pd, plant, _, q0 = pd_standing_diagram(args.robot)
-    base, _ = wall_per_sim_second(
+    base_wall, base_cpu = costs_per_sim_second(
         pd, args.seconds, lambda ctx: plant.SetPositions(plant.GetMyContextFromRoot(ctx), q0)
     )
-    print(f"{args.robot}: wall time per simulated second ({args.seconds:g} s simulated each):")
-    print(f"  {'bare plant + C++ joint PD':28s} {base:7.3f} s   real-time factor {1 / base:5.2f}x   (baseline)")
+    print(f"{args.robot}: time per simulated second ({args.seconds:g} s simulated each; "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores):")
+    print(f"  {'':26s} {'wall':>7s}  {'CPU':>7s}   {'real time':>9s}   {'wall ratio':>10s}  {'CPU ratio':>9s}")
+    print(f"  {'bare plant + joint PD':26s} {base_wall:6.3f}s  {base_cpu:6.3f}s   {1 / base_wall:8.2f}x   (baseline)")
+    ticks = args.seconds / CONTROL_PERIOD
     for name in args.scenarios:
         diagram = build_walking_diagram(load_scenario(name, robot=args.robot))
-        cost, simulator = wall_per_sim_second(diagram, args.seconds)
-        print(f"  {name:28s} {cost:7.3f} s   real-time factor {1 / cost:5.2f}x   {cost / base:5.2f}x the baseline")
-        walking = diagram
-        ticks = tick_costs(walking, simulator, ["whole_body_controller", "planner"])
-        print("    median tick: " + ", ".join(f"{n} {t * 1e6:.0f} us" for n, t in ticks.items()))
+        wall, cpu = costs_per_sim_second(diagram, args.seconds)
+        print(f"  {name:26s} {wall:6.3f}s  {cpu:6.3f}s   {1 / wall:8.2f}x   {wall / base_wall:9.2f}x  "
+              f"{cpu / base_cpu:8.2f}x")
+        seconds = _system_timers.by_name()
+        seconds[PLANT] = cpu * args.seconds - sum(seconds.values())
+        parts = sorted(seconds.items(), key=lambda item: -item[1])
+        print("    per tick [us CPU]: " + ", ".join(f"{n} {s / ticks * 1e6:.0f}" for n, s in parts if s > 0.0))
+    print(f"  (baseline per tick: {base_cpu * CONTROL_PERIOD * 1e6:.0f} us CPU)")
 
 
 if __name__ == "__main__":

@@ -380,6 +380,21 @@ class DcmTrajectory:
         weights[phi], weights[phi + 1] = 1.0 - f, f
         return weights
 
+    def moved_references(self, t, offsets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(vrp, dcm, dcm_dot)`` at time ``t`` of this trajectory with its waypoints moved by
+        ``offsets`` (n_wp, 3): ``vrp(t) + vrp_weights(t) @ offsets``, and likewise for the DCM,
+        exactly by linearity (27), with one phase lookup and without the weight vectors."""
+        phi, tl, held = self.locate(t)
+        if held and t > 0.0:
+            return self._waypoints[-1] + offsets[-1], self._waypoints[-1] + offsets[-1], np.zeros(3)
+        kind, v0, dv, c = self._kind[phi], self._v0[phi], self._dv[phi], self._c[phi]
+        f = polyval(self._f[kind], tl)
+        alpha, beta, gamma = self._weights(phi, tl)
+        vrp = v0 + f * dv + ((1.0 - f) * offsets[phi] + f * offsets[phi + 1])
+        dcm = (v0 + polyval(self._sigma[kind], tl) * dv + gamma * c
+               + (gamma * (self.boundary_maps[1][phi] @ offsets) + alpha * offsets[phi] + beta * offsets[phi + 1]))
+        return vrp, dcm, np.zeros(3) if held else (dcm - vrp) / self.b
+
     def dcm_weights(self, t) -> np.ndarray:
         """(n_wp,) scalar weights of each waypoint in ``dcm(t)``; ``A_xi(t) = kron(weights, I3)``."""
         phi, tl, held = self.locate(t)

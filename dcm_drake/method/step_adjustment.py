@@ -31,12 +31,15 @@ and :func:`handover_offset` keeps the commanded VRP of (41) from jumping with it
 """
 
 import dataclasses
+import functools
+import math
 
 import numpy as np
 
 from dcm_drake.method.walking_plan import Footstep, FootstepLimits, WalkingPlan
 
 HORIZONTAL = np.array([1.0, 1.0, 0.0])
+_HORIZONTAL_PROJECTION = np.diag(HORIZONTAL).ravel()  # d_phi (35) = delta times this (row-major 3x3)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -86,13 +89,29 @@ def modifiable_footsteps(plan: WalkingPlan, shift_following: bool = False) -> li
         phi_ta = 2 * k + 3  # the double support (or final transfer) its touchdown starts
         s = float(start_map[phi_ta] @ weights)
         result.append(ModifiableFootstep(k, weights, phi_ta, s, swing.start_s, swing.end_s))
-    return result
+    return ModifiableFootsteps(result)
 
 
 def waypoint_offsets(footsteps: list[ModifiableFootstep], adjustments: np.ndarray) -> np.ndarray:
     """(n_wp, 3) waypoint changes ``dv_wp = sum_k S_adj,k dv_k`` (29) for (n_steps, 3) adjustments."""
-    weights = np.array([footstep.weights for footstep in footsteps])  # (n_steps, n_wp)
-    return weights.T @ np.asarray(adjustments, dtype=float)
+    return _stacked_weights(footsteps).T @ np.asarray(adjustments, dtype=float)
+
+
+class ModifiableFootsteps(list):
+    """The list of :class:`ModifiableFootstep` of one plan (what :func:`modifiable_footsteps`
+    returns), with their ``S_adj`` weights stacked once, (n_steps, n_wp), for (29)."""
+
+    @functools.cached_property
+    def weights(self) -> np.ndarray:
+        weights = np.array([footstep.weights for footstep in self], dtype=float).reshape(len(self), -1)
+        weights.setflags(write=False)
+        return weights
+
+
+def _stacked_weights(footsteps) -> np.ndarray:
+    if isinstance(footsteps, ModifiableFootsteps):
+        return footsteps.weights
+    return np.array([footstep.weights for footstep in footsteps])
 
 
 def footstep_positions_offsets(adjustments: np.ndarray, shift_following: bool) -> np.ndarray:
@@ -106,10 +125,7 @@ def references(trajectory, t: float, offsets: np.ndarray) -> tuple[np.ndarray, n
     """``(vrp, dcm, dcm_dot)`` of the plan with its waypoints moved by ``offsets`` (n_wp, 3).
 
     Exact by linearity: (5) and (22) are linear in the waypoints (27)."""
-    vrp = trajectory.vrp(t) + trajectory.vrp_weights(t) @ offsets
-    dcm = trajectory.dcm(t) + trajectory.dcm_weights(t) @ offsets
-    held = t < 0.0 or t > trajectory.duration
-    return vrp, dcm, np.zeros(3) if held else (dcm - vrp) / trajectory.b
+    return trajectory.moved_references(t, np.asarray(offsets, dtype=float))
 
 
 def adjustment(footstep: ModifiableFootstep, xi_err) -> np.ndarray:
@@ -124,16 +140,20 @@ def adaptation(trajectory, footstep: ModifiableFootstep, t: float) -> float:
 
 def clamp_to_reach(position, stance: Footstep, side: str, limits: FootstepLimits) -> np.ndarray:
     """The horizontal ``position`` of a ``side`` footstep moved into ``limits`` around ``stance``."""
-    c, s = np.cos(stance.yaw), np.sin(stance.yaw)
-    rel = np.asarray(position, dtype=float) - stance.position
-    forward, lateral = c * rel[0] + s * rel[1], -s * rel[0] + c * rel[1]
+    return _clamp_to_reach(position, stance.position, stance.yaw, side, limits)
+
+
+def _clamp_to_reach(position, stance_position, stance_yaw: float, side: str, limits: FootstepLimits) -> np.ndarray:
+    """:func:`clamp_to_reach` for a stance foot at ``stance_position``, ``stance_yaw`` (scalar maths
+    on Python floats: it runs every tick)."""
+    c, s = math.cos(stance_yaw), math.sin(stance_yaw)
+    x, y, z = (float(value) for value in position)
+    sx, sy = float(stance_position[0]), float(stance_position[1])
+    forward, lateral = c * (x - sx) + s * (y - sy), -s * (x - sx) + c * (y - sy)
     sign = 1.0 if side == "left" else -1.0
-    forward = np.clip(forward, -limits.max_backward_m, limits.max_forward_m)
-    lateral = sign * np.clip(sign * lateral, limits.min_width_m, limits.max_width_m)
-    clamped = np.array(position, dtype=float)
-    clamped[0] = stance.position[0] + c * forward - s * lateral
-    clamped[1] = stance.position[1] + s * forward + c * lateral
-    return clamped
+    forward = min(max(forward, -limits.max_backward_m), limits.max_forward_m)
+    lateral = sign * min(max(sign * lateral, limits.min_width_m), limits.max_width_m)
+    return np.array([sx + c * forward - s * lateral, sy + s * forward + c * lateral, z])
 
 
 def stance_of(plan: WalkingPlan, k: int, moved: np.ndarray) -> Footstep:
@@ -152,7 +172,12 @@ def reachable_adjustment(plan, footsteps, k, dv, adjustments, limits, shift_foll
     moved = footstep_positions_offsets(adjustments, shift_following)
     step = plan.footsteps[k]
     position = step.position + moved[k] + dv
-    return clamp_to_reach(position, stance_of(plan, k, moved), step.side, limits) - step.position - moved[k]
+    if k == 0:
+        stance = stance_of(plan, 0, moved)
+        stance_position, stance_yaw = stance.position, stance.yaw
+    else:  # stance_of(plan, k, moved), without making a Footstep
+        stance_position, stance_yaw = plan.footsteps[k - 1].position + moved[k - 1], plan.footsteps[k - 1].yaw
+    return _clamp_to_reach(position, stance_position, stance_yaw, step.side, limits) - step.position - moved[k]
 
 
 @dataclasses.dataclass
@@ -342,6 +367,7 @@ class StepAdjustment:
         self.footsteps = modifiable_footsteps(plan, self.shift_following)
         # Modifiable footsteps by phase durations (a cache: each is a function of the durations).
         self._footsteps = {plan.trajectory.durations.tobytes(): self.footsteps}
+        self._plans = {}  # (plan, modifiable footsteps) by phase durations: plan_for's cache
 
     def initial_state(self) -> AdjusterState:
         n = len(self.footsteps)
@@ -349,11 +375,15 @@ class StepAdjustment:
 
     def plan_for(self, durations) -> tuple[WalkingPlan, list]:
         """The plan (and its modifiable footsteps) with these phase durations."""
+        found = self._plans.get(np.asarray(durations, dtype=float).tobytes())  # (looked up every tick)
+        if found is not None:
+            return found
         plan = self.nominal.retimed(durations)
         key = plan.trajectory.durations.tobytes()
         if key not in self._footsteps:
             self._footsteps[key] = modifiable_footsteps(plan, self.shift_following)
-        return plan, self._footsteps[key]
+        self._plans[key] = plan, self._footsteps[key]
+        return self._plans[key]
 
     def update(self, state: AdjusterState, t: float, dcm, t_out: float | None = None) -> AdjusterState:
         """The decision at plan time ``t`` for the DCM ``dcm`` measured then. ``t_out`` (default
@@ -399,7 +429,7 @@ class StepAdjustment:
             "dcm_adj": dcm,
             "vrp_adj": vrp,
             "dcm_adj_dot": dcm_dot,
-            "d_phi": (delta * np.diag([1.0, 1.0, 0.0])).ravel(),
+            "d_phi": delta * _HORIZONTAL_PROJECTION,
             "footstep_offsets": footstep_positions_offsets(adjustments, self.shift_following).ravel(),
         }
 

@@ -109,7 +109,13 @@ class DcmPlanner(LeafSystem):
         ``offsets`` ((n_steps, 3), default none), following ``plan`` (the nominal plan, default, or
         it :meth:`~WalkingPlan.retimed`). Without moving footsteps this is exactly what the update
         stores; with them, the update replans the swing foot's path smoothly."""
+        return self._sample(time, offsets, plan)[0]
+
+    def _sample(self, time, offsets, plan):
+        """:meth:`sample`, and the contact phase's index and its swing's moved ``(start, target)``
+        (None in double support), for the update's swing replanning."""
         t = float(time) - self._start_time_s
+        swing = None
         plan = plan or self._plan
         trajectory = plan.trajectory
         vrp, dcm, dcm_dot = trajectory.evaluate(t)
@@ -127,7 +133,7 @@ class DcmPlanner(LeafSystem):
         if phase.swing_side is not None:
             elapsed = min(max(t - phase.start_s, 0.0), phase.duration_s)
             progress = elapsed / phase.duration_s
-            start, target = self._moved_swing(plan, index, offsets)
+            swing = start, target = self._moved_swing(plan, index, offsets)
             p, v, a, yaw = swing_reference(start, target, phase.duration_s, elapsed, self._swing)
             foot_refs = foot_refs.copy() if offsets is None else foot_refs
             i = 10 * SIDES.index(phase.swing_side)
@@ -145,7 +151,7 @@ class DcmPlanner(LeafSystem):
             "foot_refs": foot_refs,
             "torso_rpy_ref": np.array([0.0, 0.0, mean_yaw]),
             "swing_progress": np.array([progress]),
-        }
+        }, index, swing
 
     def _moved_swing(self, plan, index, offsets):
         """Start and target poses of the swing of contact phase ``index``, moved by ``offsets``."""
@@ -165,14 +171,14 @@ class DcmPlanner(LeafSystem):
         if self._offsets.HasValue(context):
             offsets = self._offsets.Eval(context).reshape(-1, 3)[: len(self._plan.footsteps)]
         plan = self._plan.retimed(self._durations.Eval(context)) if self._durations.HasValue(context) else self._plan
-        values = self.sample(next_tick, offsets, plan)
+        values, index, swing = self._sample(next_tick, offsets, plan)
         swing_state = discrete_state.get_mutable_vector(self._swing_state)
-        if offsets is not None:
-            self._replan_swing(plan, next_tick - self._start_time_s, offsets, values["foot_refs"], swing_state)
+        if offsets is not None and swing is not None:  # (the swing computed once, by _sample)
+            self._replan_swing(plan, next_tick - self._start_time_s, index, swing, values["foot_refs"], swing_state)
         for name, value in values.items():
             discrete_state.get_mutable_vector(self._state_index[name]).SetFromVector(value)
 
-    def _replan_swing(self, plan, t, offsets, foot_refs, swing_state):
+    def _replan_swing(self, plan, t, index, swing, foot_refs, swing_state):
         """Moves the swing foot horizontally towards its (moving) target without a jump.
 
         Each tick, a quintic from the position, velocity and acceleration of the last tick to the
@@ -185,11 +191,8 @@ class DcmPlanner(LeafSystem):
         jump to a later point of the nominal height profile, so from then on its height too follows
         such quintics, to the target height ``HURRIED_SETTLE_S`` before touchdown.
         """
-        index = plan.contact_phase_index(t)
         phase = plan.contact_schedule[index]
-        if phase.swing_side is None:
-            return
-        start, target = self._moved_swing(plan, index, offsets)
+        start, target = swing  # (target is changed below: _sample's own copy)
         lift, travel_end = self._swing.travel_window(phase.duration_s)
         tau = t - phase.start_s  # local time of the tick computed now
         tau_prev = tau - self._period

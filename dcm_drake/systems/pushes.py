@@ -66,6 +66,8 @@ class ExternalPushes(LeafSystem):
         forces = []
         pairs = list(zip(self._bodies, self._forces(context)))
         for body, force in pairs if self._applied.HasValue(context) else pairs[:-1]:
+            if not force.any():  # no push now: nothing to apply (most ticks; the plant adds none)
+                continue
             applied = ExternallyAppliedSpatialForce()
             applied.body_index = body.index()
             applied.p_BoBq_B = np.zeros(3)
