@@ -1,6 +1,8 @@
 """Plans one 10-step walk with our closed-form DCM planner and with Drake's ZmpPlanner.
 
-Both plan from the same footsteps in the same process; prints the median times and their ratio,
+Both plan from the same footsteps in the same process; prints the median times and their ratio;
+then ``plan_walk(10, step_length=0.25)`` (footsteps, reach checks and plan from the walk's
+parameters) against ``ZmpPlanner.Plan`` alone on a ready ZMP spline (the issue's measure),
 and our per-tick cost of evaluating vrp, dcm and dcm_dot at one time (what a 1 kHz loop calls).
 
     python benchmarks/planner_vs_zmp.py [--repeats 200]
@@ -43,7 +45,7 @@ def main():
     timing = reference.timing
     x0 = np.zeros(4)
 
-    def drake_zmp():
+    def zmp_spline():
         stances = [feet["left" if footsteps[0].side == "right" else "right"], *footsteps[:-1]]
         centre = 0.5 * (feet["left"].position[:2] + feet["right"].position[:2])
         points, durations = [centre], [timing.initial_transfer_s]
@@ -54,12 +56,24 @@ def main():
         points.append(0.5 * (final["left"].position[:2] + final["right"].position[:2]))
         durations[-1] = timing.final_transfer_s
         knots = np.concatenate(([0.0], np.cumsum(durations)))
-        zmp_d = PiecewisePolynomial.CubicWithContinuousSecondDerivatives(
+        return PiecewisePolynomial.CubicWithContinuousSecondDerivatives(
             knots, np.array(points).T, np.zeros(2), np.zeros(2)
         )
+
+    def drake_zmp():
         planner = ZmpPlanner()
-        planner.Plan(zmp_d, x0, height)
+        planner.Plan(zmp_spline(), x0, height)
         return planner
+
+    spline = zmp_spline()
+
+    def drake_plan_only():  # ZmpPlanner.Plan on a ready ZMP spline
+        planner = ZmpPlanner()
+        planner.Plan(spline, x0, height)
+        return planner
+
+    def our_walk():  # the whole walk from its parameters: footsteps, checks, plan
+        return plan_walk(10, step_length=0.25)
 
     n_phases = reference.trajectory.n_phases
     print(f"10-step walk ({n_phases} phases), from footsteps, median of {args.repeats} runs [ms]:")
@@ -69,6 +83,13 @@ def main():
     for name, w, c in zip(("dcm_drake plan_from_footsteps", "Drake ZmpPlanner + its spline"), warm, cold):
         print(f"  {name:30s}  {w * 1e3:8.3f}              {c * 1e3:8.3f}")
     print(f"  {'ratio ZmpPlanner / ours':30s}  {warm[1] / warm[0]:8.1f} x            {cold[1] / cold[0]:8.1f} x")
+    walk = [median_seconds(fn, args.repeats) for fn in (our_walk, drake_plan_only)]
+    walk_cold = interleaved_medians([our_walk, drake_plan_only], args.repeats)
+    print("plan_walk(10, step_length=0.25) against ZmpPlanner.Plan alone (its ZMP spline made beforehand):")
+    for name, w, c in zip(("dcm_drake plan_walk", "Drake ZmpPlanner.Plan"), walk, walk_cold):
+        print(f"  {name:30s}  {w * 1e3:8.3f}              {c * 1e3:8.3f}")
+    print(f"  {'ratio ZmpPlanner.Plan / plan_walk':30s}  {walk[1] / walk[0]:5.1f} x            "
+          f"{walk_cold[1] / walk_cold[0]:8.1f} x")
 
     traj = ours().trajectory
     times = np.random.default_rng(0).uniform(0.0, traj.duration, 1000).tolist()

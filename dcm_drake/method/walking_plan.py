@@ -25,7 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from dcm_drake.method.interpolation import phase_polynomials
+from dcm_drake.method.interpolation import check_order, phase_polynomials
 from dcm_drake.method.preview import DcmTrajectory
 from dcm_drake.method.transitions import solve_d2_waypoint
 
@@ -78,6 +78,19 @@ class Footstep:
         position.setflags(write=False)
         object.__setattr__(self, "position", position)
         object.__setattr__(self, "yaw", _check_finite("footstep yaw", self.yaw))
+
+    @classmethod
+    def _of_floats(cls, side: str, x: float, y: float, z: float, yaw: float) -> "Footstep":
+        """A footstep from Python floats the caller has checked finite, and a valid ``side``,
+        without the checks of the constructor (the planners' fast path: a walk makes a dozen)."""
+        step = object.__new__(cls)
+        position = np.array((x, y, z))
+        position.setflags(write=False)
+        object.__setattr__(step, "side", side)
+        object.__setattr__(step, "position", position)
+        object.__setattr__(step, "yaw", yaw)
+        step.__dict__["pose"] = (x, y, z, yaw)  # the cached_property, known already
+        return step
 
     @functools.cached_property
     def pose(self) -> tuple[float, float, float, float]:
@@ -313,14 +326,24 @@ def plan_from_footsteps(
     # Every input was checked above or when its Footstep / GaitTiming was made: skip re-checking.
     # The walk has four distinct phase durations, so its polynomials are computed for those only.
     kinds = _phase_kinds(len(footsteps))
-    kind_durations = np.array(
-        [0.5 * timing.initial_transfer_s, timing.single_support_s, timing.double_support_s, timing.final_transfer_s]
+    kind_durations, poly = _walk_polynomials(
+        check_order(order), (0.5 * timing.initial_transfer_s, timing.single_support_s, timing.double_support_s, timing.final_transfer_s), b
     )
-    poly = phase_polynomials(order, kind_durations, b)
     waypoints, dcm_phase_start = solve_d2_waypoint(waypoints, poly, kinds)
     trajectory = DcmTrajectory.from_checked(waypoints, kind_durations[kinds], poly, dcm_phase_start, kinds)
     schedule = _contact_schedule(trajectory.phase_start_times.tolist(), footsteps, stances, initial_feet)
     return WalkingPlan(trajectory, footsteps, initial_feet, final_feet, schedule, timing, dz_vrp)
+
+
+@functools.lru_cache(maxsize=64)
+def _walk_polynomials(order: int, kind_durations: tuple, b: float):
+    """``(durations array, phase_polynomials)`` of a walk's four phase durations (read-only, kept:
+    a program plans many walks with one timing, and step-timing adaptation re-plans online)."""
+    durations = np.array(kind_durations, dtype=float)
+    poly = phase_polynomials(order, durations, b)
+    for array in (durations, *poly[:5]):
+        array.setflags(write=False)
+    return durations, poly
 
 
 def _stances(footsteps, initial_feet) -> tuple:
@@ -420,19 +443,27 @@ def plan_walk(
         first_swing = "left" if sideways > 0.0 else "right"
     side = _check_side(first_swing)
 
-    def foot(side_, position, yaw):
-        sign = 1.0 if side_ == "left" else -1.0
-        return Footstep(side_, position + _rotation_z(yaw) @ [0.0, sign * half_width, 0.0], yaw)
+    # On Python floats: for a dozen footsteps, cheaper than numpy calls on 3-vectors.
+    x, y, z = (_check_finite("start_position", value) for value in np.asarray(start_position, dtype=float).reshape(3))
+    yaw, poses = start_yaw, []
 
-    position, yaw = np.array(start_position, dtype=float), start_yaw
-    initial_left, initial_right = foot("left", position, yaw), foot("right", position, yaw)
-    footsteps = []
+    def foot(side_):  # the frame's position + Rz(yaw) [0, +-half_width, 0]
+        offset = half_width if side_ == "left" else -half_width
+        c, s = math.cos(yaw), math.sin(yaw)
+        poses.append((side_, x - s * offset, y + c * offset, z, yaw))
+
+    foot("left")
+    foot("right")
     for k in range(n_steps):
         if not (close_feet and k == n_steps - 1):
             yaw += turn_per_step
-            position = position + _rotation_z(yaw) @ [step_length, lateral_step, step_height]
-        footsteps.append(foot(side, position, yaw))
+            c, s = math.cos(yaw), math.sin(yaw)  # + Rz(yaw) [step_length, lateral_step, step_height]
+            x, y, z = x + (c * step_length - s * lateral_step), y + (s * step_length + c * lateral_step), z + step_height
+        foot(side)
         side = _other(side)
+    if not all(math.isfinite(value) for pose in poses for value in pose[1:]):
+        raise ValueError(f"the walk's footsteps are not finite (a step or turn too large): {poses}")
+    initial_left, initial_right, *footsteps = (Footstep._of_floats(*pose) for pose in poses)
     return plan_from_footsteps(
         footsteps, initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits
     )
