@@ -37,6 +37,12 @@ class ExternalPushes(LeafSystem):
         self._bodies = [plant.GetBodyByName(name) if name else self._floating_base(plant)
                         for name in [push.body for push in self._pushes] + [applied_body]]
         self._plant_context = plant.CreateDefaultContext()
+        self._zero3 = np.zeros(3)
+        self._applied_forces = []  # one per body, at its origin; the force is set at each evaluation
+        for body in self._bodies:
+            applied = ExternallyAppliedSpatialForce()
+            applied.body_index, applied.p_BoBq_B = body.index(), np.zeros(3)
+            self._applied_forces.append(applied)
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._applied = self.DeclareVectorInputPort("applied_force", 3)
         self.DeclareAbstractOutputPort(
@@ -63,17 +69,11 @@ class ExternalPushes(LeafSystem):
         return [push.scale(t) * np.asarray(push.force_N, dtype=float) for push in self._pushes]
 
     def _calc_spatial(self, context, output):
-        forces = []
-        pairs = list(zip(self._bodies, self._forces(context)))
-        for body, force in pairs if self._applied.HasValue(context) else pairs[:-1]:
-            if not force.any():  # no push now: nothing to apply (most ticks; the plant adds none)
-                continue
-            applied = ExternallyAppliedSpatialForce()
-            applied.body_index = body.index()
-            applied.p_BoBq_B = np.zeros(3)
-            applied.F_Bq_W = SpatialForce(np.zeros(3), force)
-            forces.append(applied)
-        output.set_value(forces)
+        forces = self._forces(context)
+        count = len(forces) if self._applied.HasValue(context) else len(forces) - 1
+        for applied, force in zip(self._applied_forces, forces[:count]):  # (made once: set each step)
+            applied.F_Bq_W = SpatialForce(self._zero3, force)
+        output.set_value(self._applied_forces[:count])
 
     def _calc_total(self, context, output):
         output.SetFromVector(sum(self._forces(context), np.zeros(3)))
