@@ -10,12 +10,16 @@ callbacks, less the upstream calculations they trigger; ``_system_timers``), and
 the plant, SceneGraph and Drake's framework in C++. The timers (about a microsecond a callback)
 are in every diagram of the run, so the ratios include them.
 
-    python benchmarks/realtime.py [--robot humanoid] [--seconds 3]
+    python benchmarks/realtime.py [--robot humanoid] [--seconds 2] [--repeats 3]
         [--scenarios stand walk_forward walk_push_lateral]
+
+Each round runs the baseline and then every scenario from its initial state; the table gives
+medians over the rounds, and each ratio is the median of the ratios within a round.
 """
 
 import argparse
 import os
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -46,30 +50,45 @@ def costs_per_sim_second(diagram, seconds, set_initial=None):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--seconds", type=float, default=3.0, help="simulated seconds per run")
+    parser.add_argument("--seconds", type=float, default=2.0, help="simulated seconds per run")
+    parser.add_argument("--repeats", type=int, default=3, help="rounds of (baseline, each scenario)")
     parser.add_argument("--scenarios", nargs="+", default=["stand", "walk_forward", "walk_push_lateral"])
     parser.add_argument("--robot", default="humanoid", help="built-in robot name or description YAML")
     args = parser.parse_args()
     _system_timers.install()
 
     pd, plant, _, q0 = pd_standing_diagram(args.robot)
-    base_wall, base_cpu = costs_per_sim_second(
-        pd, args.seconds, lambda ctx: plant.SetPositions(plant.GetMyContextFromRoot(ctx), q0)
-    )
-    print(f"{args.robot}: time per simulated second ({args.seconds:g} s simulated each; "
-          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores):")
+    diagrams = {name: build_walking_diagram(load_scenario(name, robot=args.robot)) for name in args.scenarios}
+    # Rounds of (baseline, scenario, scenario, ...): the machine's speed drifts (other processes),
+    # so each quantity is the median over rounds and each ratio is taken within a round.
+    costs = {name: [] for name in ["baseline", *args.scenarios]}
+    per_tick = {name: {} for name in args.scenarios}
+    ticks = args.seconds / CONTROL_PERIOD
+    for _ in range(args.repeats):
+        costs["baseline"].append(costs_per_sim_second(
+            pd, args.seconds, lambda ctx: plant.SetPositions(plant.GetMyContextFromRoot(ctx), q0)))
+        for name, diagram in diagrams.items():
+            costs[name].append(costs_per_sim_second(diagram, args.seconds))
+            seconds = _system_timers.by_name()
+            seconds[PLANT] = costs[name][-1][1] * args.seconds - sum(seconds.values())
+            for system, value in seconds.items():
+                per_tick[name].setdefault(system, []).append(value / ticks)
+
+    def median(values):
+        return statistics.median(values)
+
+    base_wall, base_cpu = (median(c[i] for c in costs["baseline"]) for i in (0, 1))
+    print(f"{args.robot}: time per simulated second, medians of {args.repeats} rounds of {args.seconds:g} s "
+          f"simulated (load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores):")
     print(f"  {'':26s} {'wall':>7s}  {'CPU':>7s}   {'real time':>9s}   {'wall ratio':>10s}  {'CPU ratio':>9s}")
     print(f"  {'bare plant + joint PD':26s} {base_wall:6.3f}s  {base_cpu:6.3f}s   {1 / base_wall:8.2f}x   (baseline)")
-    ticks = args.seconds / CONTROL_PERIOD
     for name in args.scenarios:
-        diagram = build_walking_diagram(load_scenario(name, robot=args.robot))
-        wall, cpu = costs_per_sim_second(diagram, args.seconds)
-        print(f"  {name:26s} {wall:6.3f}s  {cpu:6.3f}s   {1 / wall:8.2f}x   {wall / base_wall:9.2f}x  "
-              f"{cpu / base_cpu:8.2f}x")
-        seconds = _system_timers.by_name()
-        seconds[PLANT] = cpu * args.seconds - sum(seconds.values())
-        parts = sorted(seconds.items(), key=lambda item: -item[1])
-        print("    per tick [us CPU]: " + ", ".join(f"{n} {s / ticks * 1e6:.0f}" for n, s in parts if s > 0.0))
+        wall, cpu = (median(c[i] for c in costs[name]) for i in (0, 1))
+        wall_ratio = median(c[0] / b[0] for c, b in zip(costs[name], costs["baseline"]))
+        cpu_ratio = median(c[1] / b[1] for c, b in zip(costs[name], costs["baseline"]))
+        print(f"  {name:26s} {wall:6.3f}s  {cpu:6.3f}s   {1 / wall:8.2f}x   {wall_ratio:9.2f}x  {cpu_ratio:8.2f}x")
+        parts = sorted(((system, median(v)) for system, v in per_tick[name].items()), key=lambda item: -item[1])
+        print("    per tick [us CPU]: " + ", ".join(f"{n} {s * 1e6:.0f}" for n, s in parts if s > 0.0))
     print(f"  (baseline per tick: {base_cpu * CONTROL_PERIOD * 1e6:.0f} us CPU)")
 
 
