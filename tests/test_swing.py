@@ -80,3 +80,19 @@ def test_retarget_mid_swing_is_continuous_to_the_second_derivative():
         (pp, vp, _), (pm, vm, _), (_, v_, a_) = (evaluate_quintic(coeffs, t + h), evaluate_quintic(coeffs, t - h), evaluate_quintic(coeffs, t))
         np.testing.assert_allclose(v_, (pp - pm) / (2 * h), atol=1e-5)
         np.testing.assert_allclose(a_, (vp - vm) / (2 * h), atol=1e-4)
+
+
+def test_quintic_to_rest_at_equals_the_coefficients_evaluated():
+    """The planner's per-tick float path gives what the coefficient form gives (to rounding)."""
+    from dcm_drake.method.swing import quintic_to_rest_at
+
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        p0, v0, a0, p1 = rng.normal(size=(4, 2))
+        T = rng.uniform(0.05, 1.0)
+        for t in (0.0, 0.3 * T, T):
+            expected = evaluate_quintic(quintic_to_rest(p0, v0, a0, p1, T), t)
+            for got, want in zip(quintic_to_rest_at(p0, v0, a0, p1, T, t), expected):
+                np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-8)  # (cancellation at t = T)
+    with pytest.raises(ValueError, match="positive"):
+        quintic_to_rest_at([0.0], [0.0], [0.0], [1.0], 0.0, 0.0)

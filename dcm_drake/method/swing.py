@@ -133,6 +133,29 @@ def quintic_to_rest(p0, v0, a0, p1, duration: float) -> np.ndarray:
     return np.array([p0, v0, 0.5 * a0, c3, c4, c5])
 
 
+def quintic_to_rest_at(p0, v0, a0, p1, duration: float, t: float) -> tuple[list, list, list]:
+    """``evaluate_quintic(quintic_to_rest(p0, v0, a0, p1, duration), t)`` as lists of Python floats,
+    per coordinate on floats (the planner replans the swing this way every tick: for two or three
+    coordinates, scalar maths is several times cheaper than numpy calls on tiny arrays)."""
+    if not duration > 0.0:
+        raise ValueError(f"the remaining swing time must be positive, got {duration}")
+    T = float(duration)
+    T2, T3 = T * T, T * T * T
+    t, t2 = float(t), float(t) * float(t)
+    t3, t4 = t2 * t, t2 * t2
+    p, v, a = [], [], []
+    for x0, dx0, ddx0, x1 in zip(*(np.asarray(value, dtype=float).tolist() for value in (p0, v0, a0, p1))):
+        d, e, f = x1 - x0 - dx0 * T - 0.5 * ddx0 * T * T, -dx0 - ddx0 * T, -ddx0
+        c3 = (10.0 * d - 4.0 * e * T + 0.5 * f * T2) / T3
+        c4 = (-15.0 * d + 7.0 * e * T - f * T2) / (T3 * T)
+        c5 = (6.0 * d - 3.0 * e * T + 0.5 * f * T2) / (T3 * T2)
+        c2 = 0.5 * ddx0
+        p.append(x0 + dx0 * t + c2 * t2 + c3 * t3 + c4 * t4 + c5 * t4 * t)
+        v.append(dx0 + 2.0 * c2 * t + 3.0 * c3 * t2 + 4.0 * c4 * t3 + 5.0 * c5 * t4)
+        a.append(2.0 * c2 + 6.0 * c3 * t + 12.0 * c4 * t2 + 20.0 * c5 * t3)
+    return p, v, a
+
+
 def evaluate_quintic(coeffs: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Position, velocity, acceleration of a :func:`quintic_to_rest` segment at local time ``t``."""
     powers = t ** np.arange(6)

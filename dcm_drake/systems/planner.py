@@ -7,7 +7,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dcm_drake.method.swing import SwingParams, evaluate_quintic, quintic_to_rest, swing_reference
+from dcm_drake.method.swing import SwingParams, quintic_to_rest_at, swing_reference
 from dcm_drake.method.walking_plan import SIDES, WalkingPlan
 
 # Output ports, each backed by its own discrete-state group: name -> size.
@@ -183,7 +183,7 @@ class DcmPlanner(LeafSystem):
 
         Each tick, a quintic from the position, velocity and acceleration of the last tick to the
         current target at rest, at the end of the horizontal travel, is evaluated one tick on
-        (:func:`quintic_to_rest`). With a fixed target this reproduces the nominal smoothstep; a
+        (:func:`~dcm_drake.method.swing.quintic_to_rest_at`). With a fixed target this reproduces the nominal smoothstep; a
         moved target bends the path with continuous position, velocity and acceleration. From
         ``2 period`` before the end of the travel on, the target is held.
 
@@ -208,7 +208,7 @@ class DcmPlanner(LeafSystem):
         elif tau >= travel_end:
             p, v, a = target[:2], np.zeros(2), np.zeros(2)
         else:
-            p, v, a = evaluate_quintic(quintic_to_rest(p0, v0, a0, target[:2], travel_end - tau0), tau - tau0)
+            p, v, a = quintic_to_rest_at(p0, v0, a0, target[:2], travel_end - tau0, tau - tau0)
         i = 10 * SIDES.index(phase.swing_side)
         foot_refs[i : i + 2], foot_refs[i + 3 : i + 5], foot_refs[i + 6 : i + 8] = p, v, a
         began_with, hurried = (phase.end_s, 0.0) if tau_prev < 0.0 else (previous[11], previous[12])
@@ -218,7 +218,7 @@ class DcmPlanner(LeafSystem):
             z0, vz0, az0 = previous[8:11]
             remaining = phase.duration_s - HURRIED_SETTLE_S - tau_prev
             if remaining > 2.0 * self._period:
-                z, vz, az = evaluate_quintic(quintic_to_rest([z0], [vz0], [az0], [target[2]], remaining), self._period)
+                z, vz, az = quintic_to_rest_at([z0], [vz0], [az0], [target[2]], remaining, self._period)
             else:
                 z, vz, az = [target[2]], [0.0], [0.0]
             foot_refs[i + 2], foot_refs[i + 5], foot_refs[i + 8] = z[0], vz[0], az[0]
