@@ -281,8 +281,6 @@ class WholeBodyQp:
             self.limit_horizon = float(limit_horizon_s)
         self._H_vv_const = acceleration_regularization * np.eye(self.nv)
         self._H_vv_const[self.joints, self.joints] += posture_weights
-        self._H_vv = np.zeros((self.nv, self.nv))
-        self._g_v = np.zeros(self.nv)
         self._Wtask_J = np.zeros((self.n_task, self.nv))
         self._stack = np.zeros((self.nv + self.n_act, self.nv))  # [H_vv; M_a]
         self.n_fb = len(self.fb)

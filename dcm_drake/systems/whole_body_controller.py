@@ -18,7 +18,6 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from dcm_drake.control.qp import ContactSurface, SingleThreadedBlas, WholeBodyQp, orientation_pd, rpy_to_rotation
-from dcm_drake.method.observer import compensated_contact_force
 from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.method.walking_plan import SIDES
 from dcm_drake.robot import RobotInfo, robot_info
@@ -329,9 +328,13 @@ class WholeBodyController(LeafSystem):
         return self._tau_limits.copy()
 
     def desired_contact_force(self, com, vrp_cmd, perturbation=None) -> np.ndarray:
-        """F_contact = (m / b^2)(x - vrp_cmd) - m g_vec - F_hat [N] (F_hat: ``perturbation``)."""
-        return compensated_contact_force(com, vrp_cmd, self._zero3 if perturbation is None else perturbation,
-                                         self._mass, self._params.b, -self._g_vec[2])
+        """F_contact = (m / b^2)(x - vrp_cmd) - m g_vec - F_hat [N] (F_hat: ``perturbation``): what
+        :func:`~dcm_drake.method.observer.compensated_contact_force` gives, with its constant
+        factor and term computed once (it runs every tick)."""
+        force = self._force_gain * (np.asarray(com, dtype=float) - np.asarray(vrp_cmd, dtype=float)) + self._weight_force
+        if perturbation is not None and perturbation is not self._zero3:
+            force -= perturbation
+        return force
 
     def _update(self, context, discrete_state):
         x = self._state_port.Eval(context)
@@ -509,9 +512,7 @@ class WholeBodyController(LeafSystem):
 
         posture_rhs = p.posture_kp * (self._q_nominal - x[self._q_index]) \
             - p.posture_kd * v[self.qp.joints]
-        F_des = self._force_gain * (com - vrp_cmd) + self._weight_force  # desired_contact_force
-        if perturbation is not zero3:
-            F_des -= perturbation
+        F_des = self.desired_contact_force(com, vrp_cmd, perturbation)
         t1 = time.perf_counter()
         result = self.qp.solve(M, h, Jc, contact, foot_J, foot_rhs,
                                task_J, task_rhs, task_w, posture_rhs, F_des,
