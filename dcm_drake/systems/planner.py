@@ -7,7 +7,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dcm_drake.method.swing import SwingParams, evaluate_quintic, quintic_to_rest, swing_reference
+from dcm_drake.method.swing import SwingParams, quintic_to_rest_at, swing_reference
 from dcm_drake.method.walking_plan import SIDES, WalkingPlan
 
 # Output ports, each backed by its own discrete-state group: name -> size.
@@ -109,7 +109,13 @@ class DcmPlanner(LeafSystem):
         ``offsets`` ((n_steps, 3), default none), following ``plan`` (the nominal plan, default, or
         it :meth:`~WalkingPlan.retimed`). Without moving footsteps this is exactly what the update
         stores; with them, the update replans the swing foot's path smoothly."""
+        return self._sample(time, offsets, plan)[0]
+
+    def _sample(self, time, offsets, plan):
+        """:meth:`sample`, and the contact phase's index and its swing's moved ``(start, target)``
+        (None in double support), for the update's swing replanning."""
         t = float(time) - self._start_time_s
+        swing = None
         plan = plan or self._plan
         trajectory = plan.trajectory
         vrp, dcm, dcm_dot = trajectory.evaluate(t)
@@ -127,7 +133,7 @@ class DcmPlanner(LeafSystem):
         if phase.swing_side is not None:
             elapsed = min(max(t - phase.start_s, 0.0), phase.duration_s)
             progress = elapsed / phase.duration_s
-            start, target = self._moved_swing(plan, index, offsets)
+            swing = start, target = self._moved_swing(plan, index, offsets)
             p, v, a, yaw = swing_reference(start, target, phase.duration_s, elapsed, self._swing)
             foot_refs = foot_refs.copy() if offsets is None else foot_refs
             i = 10 * SIDES.index(phase.swing_side)
@@ -145,7 +151,7 @@ class DcmPlanner(LeafSystem):
             "foot_refs": foot_refs,
             "torso_rpy_ref": np.array([0.0, 0.0, mean_yaw]),
             "swing_progress": np.array([progress]),
-        }
+        }, index, swing
 
     def _moved_swing(self, plan, index, offsets):
         """Start and target poses of the swing of contact phase ``index``, moved by ``offsets``."""
@@ -165,19 +171,19 @@ class DcmPlanner(LeafSystem):
         if self._offsets.HasValue(context):
             offsets = self._offsets.Eval(context).reshape(-1, 3)[: len(self._plan.footsteps)]
         plan = self._plan.retimed(self._durations.Eval(context)) if self._durations.HasValue(context) else self._plan
-        values = self.sample(next_tick, offsets, plan)
+        values, index, swing = self._sample(next_tick, offsets, plan)
         swing_state = discrete_state.get_mutable_vector(self._swing_state)
-        if offsets is not None:
-            self._replan_swing(plan, next_tick - self._start_time_s, offsets, values["foot_refs"], swing_state)
+        if offsets is not None and swing is not None:  # (the swing computed once, by _sample)
+            self._replan_swing(plan, next_tick - self._start_time_s, index, swing, values["foot_refs"], swing_state)
         for name, value in values.items():
             discrete_state.get_mutable_vector(self._state_index[name]).SetFromVector(value)
 
-    def _replan_swing(self, plan, t, offsets, foot_refs, swing_state):
+    def _replan_swing(self, plan, t, index, swing, foot_refs, swing_state):
         """Moves the swing foot horizontally towards its (moving) target without a jump.
 
         Each tick, a quintic from the position, velocity and acceleration of the last tick to the
         current target at rest, at the end of the horizontal travel, is evaluated one tick on
-        (:func:`quintic_to_rest`). With a fixed target this reproduces the nominal smoothstep; a
+        (:func:`~dcm_drake.method.swing.quintic_to_rest_at`). With a fixed target this reproduces the nominal smoothstep; a
         moved target bends the path with continuous position, velocity and acceleration. From
         ``2 period`` before the end of the travel on, the target is held.
 
@@ -185,11 +191,8 @@ class DcmPlanner(LeafSystem):
         jump to a later point of the nominal height profile, so from then on its height too follows
         such quintics, to the target height ``HURRIED_SETTLE_S`` before touchdown.
         """
-        index = plan.contact_phase_index(t)
         phase = plan.contact_schedule[index]
-        if phase.swing_side is None:
-            return
-        start, target = self._moved_swing(plan, index, offsets)
+        start, target = swing  # (target is changed below: _sample's own copy)
         lift, travel_end = self._swing.travel_window(phase.duration_s)
         tau = t - phase.start_s  # local time of the tick computed now
         tau_prev = tau - self._period
@@ -205,7 +208,7 @@ class DcmPlanner(LeafSystem):
         elif tau >= travel_end:
             p, v, a = target[:2], np.zeros(2), np.zeros(2)
         else:
-            p, v, a = evaluate_quintic(quintic_to_rest(p0, v0, a0, target[:2], travel_end - tau0), tau - tau0)
+            p, v, a = quintic_to_rest_at(p0, v0, a0, target[:2], travel_end - tau0, tau - tau0)
         i = 10 * SIDES.index(phase.swing_side)
         foot_refs[i : i + 2], foot_refs[i + 3 : i + 5], foot_refs[i + 6 : i + 8] = p, v, a
         began_with, hurried = (phase.end_s, 0.0) if tau_prev < 0.0 else (previous[11], previous[12])
@@ -215,7 +218,7 @@ class DcmPlanner(LeafSystem):
             z0, vz0, az0 = previous[8:11]
             remaining = phase.duration_s - HURRIED_SETTLE_S - tau_prev
             if remaining > 2.0 * self._period:
-                z, vz, az = evaluate_quintic(quintic_to_rest([z0], [vz0], [az0], [target[2]], remaining), self._period)
+                z, vz, az = quintic_to_rest_at([z0], [vz0], [az0], [target[2]], remaining, self._period)
             else:
                 z, vz, az = [target[2]], [0.0], [0.0]
             foot_refs[i + 2], foot_refs[i + 5], foot_refs[i + 8] = z[0], vz[0], az[0]
