@@ -1,8 +1,8 @@
-"""A push-envelope plot from the benchmark's results (benchmarks/results/push_envelope.txt): the
+"""A push-envelope plot from the benchmark's results (benchmarks/results/push_envelope_2026-12-13.txt): the
 largest survived impulse per push direction, with and without step adjustment, one polar panel per
 step phase.
 
-    python examples/push_envelope_plot.py [--results benchmarks/results/push_envelope.txt] [--out push_envelope_plot.png]
+    python examples/push_envelope_plot.py [--results benchmarks/results/push_envelope_2026-12-13.txt] [--out push_envelope_plot.png]
 """
 
 import argparse
@@ -14,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-RESULTS = Path(__file__).resolve().parent.parent / "benchmarks" / "results" / "push_envelope.txt"
+RESULTS = Path(__file__).resolve().parent.parent / "benchmarks" / "results" / "push_envelope_2026-12-13.txt"
 
 
 def read_envelope(path) -> list[dict]:
