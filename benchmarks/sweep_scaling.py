@@ -97,7 +97,7 @@ def main():
     ]
     Path(args.report).write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
-    rows = with_lip_bound(two)
+    rows = with_lip_bound(two, args.robot)
     print_table(rows, two.envelope[0]["resolution_N_s"])
     write_outputs(two, args.out)
     write_csv(f"{args.out}/envelope_vs_lip.csv", LIP_COLUMNS, rows)
