@@ -29,10 +29,9 @@ def lip_bound(robot: RobotInfo, b, step_time, limits: FootstepLimits, angle):
     swing (stance right): towards -y the left foot cannot step (no crossing: it lands at least
     ``min_width_m`` to the left of the stance foot), so there ``l_max = 0``. ``r_max``: how far
     the stance (right) sole's support box reaches from its centre along ``angle``."""
-    c, s = math.cos(angle), math.sin(angle)
+    c, s = abs(math.cos(angle)), abs(math.sin(angle))
     outline = robot.feet["right"].outline
     half_length, half_width = (outline.max(axis=0) - outline.min(axis=0)) / 2.0
-    c, s = abs(c), abs(s)
     r_max = min(half_length / max(c, 1e-9), half_width / max(s, 1e-9))
     lateral_reach = limits.max_width_m if math.sin(angle) >= -1e-9 else 0.0
     l_max = min((limits.max_forward_m if math.cos(angle) >= 0 else limits.max_backward_m) / max(c, 1e-9),

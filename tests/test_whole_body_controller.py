@@ -569,3 +569,15 @@ def test_perturbation_force_and_vrp_shift_the_force_sum():
     # VRP 1 cm behind the CoM: F = (m / b^2) * 0.01 m forward.
     r = c.solve_qp(x, com - [0.01, 0.0, 0.0], np.zeros(3), [True, True], refs, np.zeros(3))
     np.testing.assert_allclose(r.force_sum[0], c.mass / c.params.b**2 * 0.01, rtol=1e-3)
+
+
+def test_joint_limits_can_be_switched_off():
+    """joint_limit_horizon_s = 0: no limit bounds in the QP, which solves as before in double and
+    single support (the free joints' accelerations get no simple bounds)."""
+    plant, _, q0, com, soles = standing_reference()
+    c = WholeBodyController(plant, replace(PARAMS, joint_limit_horizon_s=0.0))
+    assert not c.qp.has_limits
+    x = np.r_[q0, np.zeros(plant.num_velocities())]
+    for contact in ([True, True], [True, False]):
+        r = c.solve_qp(x, com, np.zeros(3), contact, standing_inputs(com, soles), np.zeros(3))
+        assert r.success

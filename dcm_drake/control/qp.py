@@ -174,7 +174,7 @@ class _Configuration:
                 self.A[4 * i + k, 3 * i + 2] = -mu[i]
         # Simple bounds (DAQP: on the first len(bu) - rows(A) variables): the forces' f_z, and with
         # joint limits the free joints' accelerations (z[nfs:] = vdot[o]).
-        limited = qp.limited_joint_mask[np.searchsorted(qp.joints, self.o)] if qp.has_limits else np.zeros(0, bool)
+        limited = qp.limited_joint_mask[np.searchsorted(qp.joints, self.o)] if qp.has_limits else np.zeros(self.no, bool)
         n_simple = nz if limited.any() else nfs
         #: Rows of z bounded by a joint limit, and their positions in ``qp.joints``.
         self.z_limited = nfs + np.flatnonzero(limited)

@@ -143,8 +143,8 @@ def _rename_repeated_materials(root) -> None:
             material.set("name", f"{name}__{count}")
 
 
-def fixed_model_text(description: RobotDescription) -> str:
-    """The model's URDF with the fixes of the module docstring applied, as text."""
+def fixed_model_tree(description: RobotDescription):
+    """The model's URDF as an XML tree, with the fixes of the module docstring applied."""
     path = model_path(description)
     if path.suffix.lower() != ".urdf":
         raise ValueError(f"robot {description.name}: only URDF models are supported, got {path.name}")
@@ -155,12 +155,11 @@ def fixed_model_text(description: RobotDescription) -> str:
     _drop_fixed_mimics(root)
     _drop_unsupported(root)
     _rename_repeated_materials(root)
-    return ET.tostring(root, encoding="unicode")
+    return root
 
 
-def joint_effort_limits(description: RobotDescription) -> dict:
-    """``{joint name: <limit effort>}`` from the URDF, for the joints that state one."""
-    root = ET.parse(model_path(description)).getroot()
+def joint_effort_limits(root) -> dict:
+    """``{joint name: <limit effort>}`` of a URDF tree, for the joints that state one."""
     limits = {}
     for joint in root.iter("joint"):
         limit = joint.find("limit")
@@ -172,11 +171,11 @@ def joint_effort_limits(description: RobotDescription) -> dict:
 def add_robot_model(plant, description: RobotDescription):
     """Parses the described robot into ``plant`` (not finalised): fixed model, sole frames,
     contact spheres, missing actuators. Returns the model instance."""
-    text = fixed_model_text(description)
-    (instance,) = Parser(plant).AddModelsFromString(text, "urdf")
+    root = fixed_model_tree(description)  # the file is read once: the limits come from it too
+    (instance,) = Parser(plant).AddModelsFromString(ET.tostring(root, encoding="unicode"), "urdf")
     _add_sole_frames_and_spheres(plant, instance, description)
     if description.add_missing_actuators:
-        _add_missing_actuators(plant, instance, description)
+        _add_missing_actuators(plant, instance, description, joint_effort_limits(root))
     return instance
 
 
@@ -195,8 +194,7 @@ def _add_sole_frames_and_spheres(plant, instance, description):
             plant.RegisterCollisionGeometry(body, X_BG, Sphere(radius), f"{side}_contact_{k}", contact_properties())
 
 
-def _add_missing_actuators(plant, instance, description):
-    efforts = joint_effort_limits(description)
+def _add_missing_actuators(plant, instance, description, efforts: dict):
     # (GetJointActuatorIndices(instance) is empty before Finalize: look at them all.)
     actuated = {int(plant.get_joint_actuator(i).joint().index()) for i in plant.GetJointActuatorIndices()}
     for index in plant.GetJointIndices(instance):
