@@ -1,6 +1,11 @@
 """Shared test helpers: an RK4 integrator (independent of the closed forms under test) and a jump
 detector for logged signals."""
 
+import contextlib
+import os
+import subprocess
+import sys
+
 import numpy as np
 from hypothesis import settings
 
@@ -70,3 +75,19 @@ def needs_robot_data():
     except importlib.metadata.PackageNotFoundError:
         missing = True
     return pytest.mark.skipif(missing, reason="example-robot-data is not installed (pip install 'dcm_drake[robots]')")
+
+
+@contextlib.contextmanager
+def cli_process(*args):
+    """``python -m dcm_drake ARGS`` with unbuffered, merged text output in ``.stdout``; killed if
+    still running when the block ends, its pipe closed."""
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    process = subprocess.Popen([sys.executable, "-m", "dcm_drake", *args],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    try:
+        yield process
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+        process.stdout.close()

@@ -8,12 +8,10 @@ Set ``DCM_DRAKE_SCREENSHOT=docs/live_session.png`` to save the live page as the 
 import os
 import shutil
 import signal
-import subprocess
-import sys
 import time
 
 import pytest
-from conftest import needs_robot_data
+from conftest import cli_process, needs_robot_data
 
 CHROMIUM, CHROMEDRIVER = shutil.which("chromium"), shutil.which("chromedriver")
 try:
@@ -99,10 +97,7 @@ def test_recording_loads_without_errors_and_holds_robot_and_overlay(tmp_path, br
 
 
 def test_live_page_push_button_pushes_the_robot(browser):
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
-    process = subprocess.Popen([sys.executable, "-m", "dcm_drake", "run", "walk_push_lateral", "--meshcat"],
-                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
-    try:
+    with cli_process("run", "walk_push_lateral", "--meshcat") as process:
         first = next(line for line in process.stdout if line.startswith("live session"))
         browser.get(first.split(" at ")[-1].strip())
         assert wait_for(lambda: not scene_paths_missing(browser)), scene_paths_missing(browser)
@@ -129,10 +124,6 @@ def test_live_page_push_button_pushes_the_robot(browser):
         assert console_errors(browser) == []
         process.send_signal(signal.SIGINT)
         assert process.wait(timeout=60) == 0
-    finally:
-        if process.poll() is None:
-            process.kill()
-        process.stdout.close()
 
 
 MESH_VERTICES = """

@@ -2,10 +2,7 @@
 injected websocket message), and the live command line staying up after the scenario."""
 
 import io
-import os
 import signal
-import subprocess
-import sys
 import time
 import urllib.request
 
@@ -15,6 +12,8 @@ import pytest
 msgpack = pytest.importorskip("msgpack")
 
 from pydrake.geometry import Meshcat  # noqa: E402
+
+from conftest import cli_process  # noqa: E402
 
 from dcm_drake import live  # noqa: E402
 from dcm_drake.scenarios import load_scenario  # noqa: E402
@@ -129,9 +128,7 @@ def test_session_ends_without_wait_and_reports_the_end(meshcat):
 
 
 def _live_process(*extra):
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
-    return subprocess.Popen([sys.executable, "-m", "dcm_drake", "run", "stand", "--meshcat", "--duration", "0.3", *extra],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    return cli_process("run", "stand", "--meshcat", "--duration", "0.3", *extra)
 
 
 def _read_until(process, text, timeout_s=120):
@@ -147,8 +144,7 @@ def _read_until(process, text, timeout_s=120):
 
 
 def test_live_command_keeps_serving_after_the_end_until_ctrl_c():
-    process = _live_process()
-    try:
+    with _live_process() as process:
         lines = _read_until(process, "until Ctrl-C")
         url = next(line.split(" at ")[-1].strip() for line in lines if line.startswith("live session"))
         time.sleep(1.0)
@@ -157,18 +153,10 @@ def test_live_command_keeps_serving_after_the_end_until_ctrl_c():
             assert page.status == 200 and b"meshcat" in page.read().lower()
         process.send_signal(signal.SIGINT)
         assert process.wait(timeout=30) == 0
-    finally:
-        if process.poll() is None:
-            process.kill()
-        process.stdout.close()
 
 
 def test_live_command_no_wait_exits_at_the_end():
-    process = _live_process("--no-wait")
-    try:
+    with _live_process("--no-wait") as process:
         output, _ = process.communicate(timeout=180)
         assert process.returncode == 0, output
         assert "http://" in output and "ended at t = 0.30 s" in output and "Traceback" not in output
-    finally:
-        if process.poll() is None:
-            process.kill()
