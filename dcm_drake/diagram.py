@@ -75,10 +75,10 @@ def standing_plan(feet: dict, dz_vrp: float, duration_s: float = 1.0) -> Walking
 def make_walking_plan(scenario: Scenario, feet: dict, robot: RobotInfo) -> WalkingPlan:
     """The scenario's :class:`WalkingPlan`, starting from where the feet stand.
 
-    The footsteps follow :func:`plan_walk` from the middle of the feet with the scenario's step
-    length and width (unset: the robot's), checked against the robot's reach; the plan itself
-    starts from the feet where they really stand."""
-    scenario = resolve_for_robot(scenario)
+    ``scenario`` is resolved for ``robot`` (:func:`~dcm_drake.scenarios.resolve_for_robot`, as
+    :func:`build_walking_diagram` does first). The footsteps follow :func:`plan_walk` from the
+    middle of the feet with the scenario's step length and width, checked against the robot's
+    reach; the plan itself starts from the feet where they really stand."""
     walking, dz_vrp, limits = scenario.walking, scenario.controller.dz_vrp, robot.description.reach
     if walking.n_steps == 0:
         return standing_plan(feet, dz_vrp)
