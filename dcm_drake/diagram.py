@@ -4,14 +4,19 @@ The ``MakeHardwareStation`` idiom: a function from a :class:`~dcm_drake.scenario
 ``Diagram`` with named subsystems and exported ports, which the caller adds to its own builder
 (with loggers, visualisers, ...) or simulates directly::
 
-    plant --plant_state--> estimator --dcm--> dcm_tracking --vrp_cmd--> whole_body_controller
+    plant --plant_state--> sensor --measured_state--> estimator --dcm--> dcm_tracking --vrp_cmd--> whole_body_controller
       ^                                           ^  dcm_ref, vrp_ref          |  joint_torques
       |                                       planner --contact_state, foot_refs, torso_rpy_ref-->
       +------------------------------------------------------------------------+
     pushes --spatial_forces--> plant
 
-Subsystems: ``plant``, ``scene_graph``, ``planner``, ``estimator``, ``dcm_tracking``,
-``whole_body_controller``, ``pushes``. Exported outputs: ``plant_state``, ``com``,
+The simulated ``plant`` is the scenario's robot with its ``model_error``; the estimator, the
+whole-body controller and the observer use a model of their own (the robot description's,
+:func:`~dcm_drake.robot.build_controller_plant`, outside the diagram), and read the state the
+``sensor`` passes on (the scenario's ``sensing``: noise, latency; by default the true state).
+
+Subsystems: ``plant``, ``scene_graph``, ``sensor``, ``planner``, ``estimator``, ``dcm_tracking``,
+``whole_body_controller``, ``pushes``. Exported outputs: ``plant_state``, ``measured_state``, ``com``,
 ``com_velocity``, ``dcm``, ``dcm_ref``, ``vrp_ref``, ``vrp_cmd``, ``com_ref``, ``contact_state``,
 ``foot_refs``, ``joint_torques``, ``contact_force_cmd``, ``qp_failures``, ``push_force``,
 ``contact_results``. Exported input (optional: zero when not connected): ``applied_force`` (3, a
@@ -38,7 +43,7 @@ from dcm_drake.method.walking_plan import (
     plan_from_footsteps,
     plan_walk,
 )
-from dcm_drake.robot import RobotInfo, build_robot_plant
+from dcm_drake.robot import RobotInfo, build_controller_plant, build_robot_plant
 from dcm_drake.scenarios import GRAVITY, Scenario, resolve_for_robot
 from dcm_drake.systems.disturbance_observer import DisturbanceObserver
 from dcm_drake.systems.centroidal import CentroidalStateEstimator, MeasuredKinematics
@@ -46,6 +51,7 @@ from dcm_drake.systems.dcm_tracking import DcmTrackingController
 from dcm_drake.systems.meshcat_overlay import POINTS, MeshcatOverlay
 from dcm_drake.systems.planner import DcmPlanner
 from dcm_drake.systems.pushes import ExternalPushes
+from dcm_drake.systems.sensor import StateSensor
 from dcm_drake.systems.step_adjuster import StepAdjuster
 from dcm_drake.systems.whole_body_controller import WholeBodyController
 
@@ -108,11 +114,12 @@ def make_walking_plan(scenario: Scenario, feet: dict, robot: RobotInfo) -> Walki
 
 
 def _add_disturbance_observer(builder, scenario, estimator, tracking, controller):
-    """(42)-(49): estimate the sustained force from momentum, shift the references against it and
-    compensate it in the contact forces. Returns the estimate's output port."""
-    mass = estimator.mass
+    """(42)-(49): estimate the perturbing force from momentum, shift the references against it and
+    compensate it in the contact forces. The horizontal axes with ``disturbance_observer``; the
+    vertical one unless its gain is 0 (a mass error). Returns the estimate's output port."""
+    mass, gains = estimator.mass, scenario.controller.observer_gains(scenario.disturbance_observer)
     observer = builder.AddNamedSystem(
-        "disturbance_observer", DisturbanceObserver(mass, scenario.controller.observer_gain, CONTROL_PERIOD)
+        "disturbance_observer", DisturbanceObserver(mass, gains[0] if len(set(gains)) == 1 else gains, CONTROL_PERIOD)
     )
     builder.Connect(estimator.GetOutputPort("com_velocity"), observer.GetInputPort("com_velocity"))
     # The known force on the CoM: the commanded contact forces plus gravity.
@@ -159,8 +166,11 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
     scenario = resolve_for_robot(scenario)  # fills what it leaves to the robot
     scenario.validate()
     builder = DiagramBuilder()
-    made = build_robot_plant(builder, scenario.robot, plant_config, scenario.friction, scenario.terrain)
-    plant, scene_graph, robot = made.plant, made.scene_graph, made.info
+    # The controller's own model (the description's); the simulated robot may differ from it.
+    model = build_controller_plant(scenario.robot)
+    made = build_robot_plant(builder, scenario.robot, plant_config, scenario.friction, scenario.terrain,
+                             scenario.model_error, model=model)
+    plant, scene_graph, robot = made.plant, made.scene_graph, model.info
 
     b = scenario.controller.b
     plan = make_walking_plan(scenario, initial_feet(plant, made.q0, robot), robot)
@@ -168,22 +178,28 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
     planner = builder.AddNamedSystem(
         "planner", DcmPlanner(plan, swing, period=CONTROL_PERIOD, start_time_s=scenario.walking.start_s)
     )
+    # What the controller measures (noise, latency) of the true state.
+    sensor = builder.AddNamedSystem("sensor", StateSensor(model.plant, scenario.sensing, CONTROL_PERIOD))
     # One evaluation of the model per measured state, shared by the estimator and the controller.
-    kinematics = MeasuredKinematics(plant)
-    estimator = builder.AddNamedSystem("estimator", CentroidalStateEstimator(plant, b, kinematics))
+    kinematics = MeasuredKinematics(model.plant)
+    estimator = builder.AddNamedSystem("estimator", CentroidalStateEstimator(model.plant, b, kinematics))
     tracking = builder.AddNamedSystem(
-        "dcm_tracking", DcmTrackingController(b, scenario.controller.k_xi, mass=estimator.mass)
+        "dcm_tracking", DcmTrackingController(b, scenario.controller.k_xi, mass=estimator.mass,
+                                               shift_axes=(True, True, scenario.controller.observer_vertical_shift))
     )
     params = dataclasses.replace(scenario.controller.whole_body, b=b)
     controller = builder.AddNamedSystem(
-        "whole_body_controller", WholeBodyController(plant, params, robot=robot, period=CONTROL_PERIOD,
+        "whole_body_controller", WholeBodyController(model.plant, params, robot=robot, period=CONTROL_PERIOD,
                                                      kinematics=kinematics)
     )
     pushes = builder.AddNamedSystem("pushes", ExternalPushes(plant, scenario.pushes))
 
     state = plant.get_state_output_port()
-    for system in (estimator, controller, pushes):
-        builder.Connect(state, system.GetInputPort("plant_state"))
+    builder.Connect(state, sensor.GetInputPort("plant_state"))
+    builder.Connect(state, pushes.GetInputPort("plant_state"))
+    measured = sensor.GetOutputPort("measured_state")
+    for system in (estimator, controller):
+        builder.Connect(measured, system.GetInputPort("plant_state"))
     builder.Connect(estimator.GetOutputPort("dcm"), tracking.GetInputPort("dcm"))
     references = {name: planner.GetOutputPort(name) for name in ("dcm_ref", "vrp_ref")}
     adjuster = None
@@ -211,6 +227,7 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
 
     exports = {
         "plant_state": state,
+        "measured_state": measured,
         "com": estimator.GetOutputPort("com"),
         "com_velocity": estimator.GetOutputPort("com_velocity"),
         "dcm": estimator.GetOutputPort("dcm"),
@@ -226,7 +243,7 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
         "push_force": pushes.GetOutputPort("total_force"),
         "contact_results": plant.get_contact_results_output_port(),
     }
-    if scenario.disturbance_observer:
+    if scenario.disturbance_observer or scenario.controller.observer_vertical_gain > 0.0:
         exports["perturbation_force"] = _add_disturbance_observer(
             builder, scenario, estimator, tracking, controller
         )

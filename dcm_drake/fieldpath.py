@@ -83,6 +83,11 @@ def coerce(tp, value, path: str):
         if not isinstance(value, (list, tuple)):
             raise wrong
         return [coerce(item, v, f"{path}.{k}") for k, v in enumerate(value)]
+    if typing.get_origin(tp) is dict:
+        if not isinstance(value, dict):
+            raise wrong
+        key_type, item = typing.get_args(tp)
+        return {coerce(key_type, k, f"{path} key"): coerce(item, v, f"{path}.{k}") for k, v in value.items()}
     if dataclasses.is_dataclass(tp):
         if isinstance(value, tp):
             return value

@@ -14,6 +14,7 @@ torso yaw joint, 3-DoF arms, four small contact spheres per foot).
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import functools
 import math
 from types import MappingProxyType
@@ -26,7 +27,7 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, Multibody
 from pydrake.multibody.tree import ModelInstanceIndex
 
 from dcm_drake.method.walking_plan import SIDES
-from dcm_drake.robots import DEFAULT_ROBOT, RobotDescription, load_robot_description
+from dcm_drake.robots import DEFAULT_ROBOT, ModelError, RobotDescription, load_robot_description
 from dcm_drake.robots.checks import require_body, require_frame, require_joint
 from dcm_drake.robots.model import (  # noqa: F401  (re-exported: the contact material)
     HUNT_CROSSLEY_DISSIPATION,
@@ -165,12 +166,22 @@ class RobotPlant:
 
 
 def build_robot_plant(builder, robot=DEFAULT_ROBOT, config: MultibodyPlantConfig | None = None,
-                      friction: float = 1.0, terrain=()) -> RobotPlant:
+                      friction: float = 1.0, terrain=(), model_error: ModelError | None = None,
+                      model: RobotPlant | None = None) -> RobotPlant:
     """Adds plant + scene graph + robot + ground (+ terrain boxes) to ``builder``, finalises the
-    plant, filters the robot's self-collisions and sets the standing pose as default."""
+    plant, filters the robot's self-collisions and sets the standing pose as default.
+
+    ``model_error``: the simulated robot differs from the description's model by this
+    (:class:`~dcm_drake.robots.ModelError`); the returned ``info`` is then the simulated robot's
+    (its mass, CoM height), while a controller keeps the model's (:func:`build_controller_plant`,
+    which ``model`` may pass in if already built)."""
     description = as_description(robot)
+    edits = None
+    if model_error is not None and not model_error.is_exact:
+        model_error.validate()
+        edits = model_error_edits(model or build_controller_plant(description), model_error)
     plant, scene_graph = AddMultibodyPlant(config or make_plant_config(), builder)
-    instance = add_robot_model(plant, description)
+    instance = add_robot_model(plant, description, edits)
     add_ground(plant, friction=friction)
     for i, box in enumerate(terrain):
         add_terrain_box(plant, f"terrain_{i}", box.center, box.size, friction)
@@ -180,6 +191,67 @@ def build_robot_plant(builder, robot=DEFAULT_ROBOT, config: MultibodyPlantConfig
     q0 = standing_positions(plant, instance, info)
     plant.SetDefaultPositions(q0)
     return RobotPlant(plant, scene_graph, instance, info, q0)
+
+
+def build_controller_plant(robot=DEFAULT_ROBOT) -> RobotPlant:
+    """The controller's own model of the robot: a finalised continuous MultibodyPlant of the
+    description alone, outside any diagram (no scene graph, no ground), for the estimator, the
+    whole-body controller and the observer to query. Its state has the same layout as the
+    simulated plant's (the world's geometry adds no state). ``scene_graph`` is None."""
+    description = as_description(robot)
+    plant = MultibodyPlant(time_step=0.0)
+    instance = add_robot_model(plant, description)
+    plant.Finalize()
+    info = resolve_robot(plant, instance, description)
+    q0 = standing_positions(plant, instance, info)
+    plant.SetDefaultPositions(q0)
+    return RobotPlant(plant, None, instance, info, q0)
+
+
+def upper_body_links(plant: MultibodyPlant, instance: ModelInstanceIndex, info: RobotInfo) -> list:
+    """Names of the bodies above the base that are not on a leg: those joined to the base by at
+    least one movable joint and by no leg joint (the torso, head, arms; not what is welded to the
+    base, which moves with it)."""
+    legs = {name for foot in info.feet.values() for name in foot.leg_joints}
+    parents = {plant.get_joint(i).child_body().index(): plant.get_joint(i) for i in plant.GetJointIndices(instance)}
+    base = plant.GetBodyByName(info.base_body, instance).index()
+    names = []
+    for index in plant.GetBodyIndices(instance):
+        body, movable, on_leg = plant.get_body(index), False, False
+        while body.index() != base and body.index() in parents:
+            joint = parents[body.index()]
+            movable |= joint.num_velocities() > 0
+            on_leg |= joint.name() in legs
+            body = joint.parent_body()
+        if body.index() == base and movable and not on_leg:
+            names.append(plant.get_body(index).name())
+    return names
+
+
+def model_error_edits(model: RobotPlant, error: ModelError) -> dict:
+    """Per link, ``(mass scale, CoM shift in the link frame)`` making the simulated robot differ
+    from ``model`` (the description's, standing at ``model.q0``) by ``error``."""
+    plant, instance = model.plant, model.instance
+    links = [plant.get_body(i).name() for i in plant.GetBodyIndices(instance)]
+    for name in error.link_mass_scale:
+        if name not in links:
+            close = difflib.get_close_matches(name, links, n=3, cutoff=0.5)
+            raise ValueError(f"model_error.link_mass_scale: unknown link {name!r}"
+                             + (f"; closest in the model: {', '.join(close)}" if close else ""))
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, model.q0)
+    offset = np.asarray(error.torso_com_offset_m, dtype=float)
+    upper = set(upper_body_links(plant, instance, model.info)) if offset.any() else set()
+    edits = {}
+    for name in links:
+        scale = error.mass_scale * error.link_mass_scale.get(name, 1.0)
+        shift = np.zeros(3)
+        if name in upper:
+            R_WL = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName(name, instance)).rotation()
+            shift = R_WL.inverse().multiply(offset)
+        if scale != 1.0 or shift.any():
+            edits[name] = (scale, shift)
+    return edits
 
 
 def build_plant(builder, config: MultibodyPlantConfig | None = None, robot=DEFAULT_ROBOT):

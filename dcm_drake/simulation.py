@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 
 import numpy as np
@@ -79,11 +80,33 @@ class SimulationResult:
             positions.append(frame.CalcPoseInWorld(context).translation())
         return np.array(positions).reshape(-1, 3)
 
-    def dcm_error(self, reference: str = "dcm_ref") -> tuple[float, float]:
+    @functools.cached_property
+    def true_centroidal(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(com, com_velocity)``, (n_samples, 3) each, of the simulated robot itself: computed
+        from the logged plant states with the simulated plant (its model error included), not
+        what the controller estimated from its measurements and its model (``logs['com']``)."""
+        plant, context = self.plant, self.plant.CreateDefaultContext()
+        com, velocity = np.empty((len(self.times), 3)), np.empty((len(self.times), 3))
+        for k, x in enumerate(self.logs["plant_state"]):
+            plant.SetPositionsAndVelocities(context, x)
+            com[k] = plant.CalcCenterOfMassPositionInWorld(context)
+            velocity[k] = plant.CalcCenterOfMassTranslationalVelocityInWorld(context)
+        return com, velocity
+
+    @property
+    def true_dcm(self) -> np.ndarray:
+        """(n_samples, 3) DCM ``x + b xdot`` (1) of the simulated robot itself (see :attr:`true_centroidal`)."""
+        com, velocity = self.true_centroidal
+        return com + self.scenario.controller.b * velocity
+
+    def dcm_error(self, reference: str = "dcm_ref", measured: bool = False) -> tuple[float, float]:
         """Horizontal DCM tracking error ``|xi - xi_ref|``: (RMS, max) [m] over the run, against the
         logged ``reference`` (the planned ``dcm_ref``, or ``dcm_adj``, the reference adapted to the
-        step adjustments, which (41) tracks)."""
-        error = np.linalg.norm(self.logs["dcm"][:, :2] - self.logs[reference][:, :2], axis=1)
+        step adjustments, which (41) tracks). ``xi`` is the robot's own (:attr:`true_dcm`), or with
+        ``measured`` what the controller estimated (the logged ``dcm``; the same without model
+        error and noise)."""
+        dcm = self.logs["dcm"] if measured else self.true_dcm
+        error = np.linalg.norm(dcm[:, :2] - self.logs[reference][:, :2], axis=1)
         return float(np.sqrt(np.mean(error**2))), float(error.max())
 
     def landing_errors(self, settle_s: float = 0.05) -> np.ndarray:
@@ -128,8 +151,9 @@ class SimulationResult:
         return worst
 
     def summary(self) -> str:
-        """A few lines: fell or not, distance walked, DCM tracking, landing accuracy, speed."""
-        com = self.logs["com"]
+        """A few lines: fell or not, distance walked, DCM tracking, landing accuracy, speed (all
+        of the simulated robot's own state)."""
+        com = self.true_centroidal[0]
         rms, worst = self.dcm_error()
         landing = self.landing_errors()
         lines = [

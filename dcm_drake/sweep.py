@@ -291,7 +291,7 @@ def failed_record(error: str) -> dict:
 
 
 def _metrics(result) -> dict:
-    com = result.logs["com"]
+    com = result.true_centroidal[0]
     landing = result.landing_errors()
     reference = "dcm_adj" if "dcm_adj" in result.logs else "dcm_ref"
     return {

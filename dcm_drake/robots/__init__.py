@@ -183,6 +183,40 @@ class RobotDescription:
         return resolve_url(path, self)
 
 
+@dataclasses.dataclass
+class ModelError:
+    """How the simulated robot differs from its description's model, which the controller uses.
+
+    Args:
+        mass_scale: every link's mass and rotational inertia times this (its CoM stays).
+        torso_com_offset_m: shift of the upper body's CoM [m, world axes in the standing pose]:
+            every link above the base that is not on a leg (torso, head, arms) has its CoM moved
+            by this, so their common CoM moves by it too.
+        link_mass_scale: link name -> a further scale of that link's mass and inertia.
+    """
+
+    mass_scale: float = 1.0
+    torso_com_offset_m: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    link_mass_scale: Dict[str, float] = dataclasses.field(default_factory=dict)
+
+    def validate(self) -> None:
+        """Raises ValueError naming ``model_error.field`` for a bad field."""
+        if not (math.isfinite(self.mass_scale) and self.mass_scale > 0.0):
+            raise ValueError(f"model_error.mass_scale must be positive, got {self.mass_scale}")
+        offset = self.torso_com_offset_m
+        if len(offset) != 3 or not all(math.isfinite(c) for c in offset):
+            raise ValueError(f"model_error.torso_com_offset_m must be 3 finite numbers [x, y, z], got {offset}")
+        for link, scale in self.link_mass_scale.items():
+            if not (math.isfinite(scale) and scale > 0.0):
+                raise ValueError(f"model_error.link_mass_scale[{link!r}] must be positive, got {scale}")
+
+    @property
+    def is_exact(self) -> bool:
+        """The simulated robot is the model."""
+        return self.mass_scale == 1.0 and not any(self.torso_com_offset_m) and all(
+            s == 1.0 for s in self.link_mass_scale.values())
+
+
 def builtin_robots() -> List[str]:
     """Names of the built-in robot descriptions."""
     return sorted(path.stem for path in ROBOT_DIR.glob("*.yaml"))

@@ -143,8 +143,32 @@ def _rename_repeated_materials(root) -> None:
             material.set("name", f"{name}__{count}")
 
 
-def fixed_model_tree(description: RobotDescription):
-    """The model's URDF as an XML tree, with the fixes of the module docstring applied."""
+def _edit_inertials(root, edits) -> None:
+    """Scales and shifts link inertias: ``edits[link] = (scale, shift)``, the link's mass and
+    rotational inertia times ``scale`` and its CoM moved by ``shift`` (3, in the link frame; the
+    rotational inertia about the CoM stays)."""
+    links = {link.get("name"): link for link in root.iter("link")}
+    for name, (scale, shift) in edits.items():
+        inertial = links[name].find("inertial")
+        if inertial is None:
+            continue  # a massless link
+        mass = inertial.find("mass")
+        mass.set("value", repr(scale * float(mass.get("value"))))
+        inertia = inertial.find("inertia")
+        if inertia is not None:
+            for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+                if inertia.get(key) is not None:
+                    inertia.set(key, repr(scale * float(inertia.get(key))))
+        origin = inertial.find("origin")
+        if origin is None:
+            origin = ET.SubElement(inertial, "origin")
+        xyz = np.array([float(c) for c in origin.get("xyz", "0 0 0").split()]) + np.asarray(shift, dtype=float)
+        origin.set("xyz", " ".join(repr(float(c)) for c in xyz))
+
+
+def fixed_model_tree(description: RobotDescription, inertia_edits=None):
+    """The model's URDF as an XML tree, with the fixes of the module docstring applied (and the
+    ``inertia_edits`` of :func:`_edit_inertials`: the simulated robot's model error)."""
     path = model_path(description)
     if path.suffix.lower() != ".urdf":
         raise ValueError(f"robot {description.name}: only URDF models are supported, got {path.name}")
@@ -155,6 +179,8 @@ def fixed_model_tree(description: RobotDescription):
     _drop_fixed_mimics(root)
     _drop_unsupported(root)
     _rename_repeated_materials(root)
+    if inertia_edits:
+        _edit_inertials(root, inertia_edits)
     return root
 
 
@@ -168,10 +194,11 @@ def joint_effort_limits(root) -> dict:
     return limits
 
 
-def add_robot_model(plant, description: RobotDescription):
+def add_robot_model(plant, description: RobotDescription, inertia_edits=None):
     """Parses the described robot into ``plant`` (not finalised): fixed model, sole frames,
-    contact spheres, missing actuators. Returns the model instance."""
-    root = fixed_model_tree(description)  # the file is read once: the limits come from it too
+    contact spheres (when the plant has a scene graph), missing actuators. ``inertia_edits``:
+    see :func:`_edit_inertials`. Returns the model instance."""
+    root = fixed_model_tree(description, inertia_edits)  # the file is read once: the limits come from it too
     (instance,) = Parser(plant).AddModelsFromString(ET.tostring(root, encoding="unicode"), "urdf")
     _add_sole_frames_and_spheres(plant, instance, description)
     if description.add_missing_actuators:
@@ -185,8 +212,8 @@ def _add_sole_frames_and_spheres(plant, instance, description):
         X_BS = sole_pose_in_body(foot)
         if not plant.HasFrameNamed(foot.sole_frame, instance):
             plant.AddFrame(FixedOffsetFrame(foot.sole_frame, body.body_frame(), X_BS))
-        if description.contact.use_model:
-            continue
+        if description.contact.use_model or not plant.geometry_source_is_registered():
+            continue  # (a controller's model has no geometry)
         radius = description.contact.sphere_radius_m
         for k, (x, y) in enumerate(foot.contact_points):
             # The sphere's lowest point (in the sole frame, z up) is the contact point.

@@ -11,13 +11,15 @@ import difflib
 import math
 import typing
 from pathlib import Path
-from typing import List, Optional
+from typing import Dict, List, Optional
 
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
+from dcm_drake.method.sensing import Sensing
 from dcm_drake.method.step_adjustment import StepTiming
 from dcm_drake.method.walking_plan import GRAVITY
+from dcm_drake.robots import ModelError
 from dcm_drake.systems.whole_body_controller import WholeBodyControllerParams
 
 SCENARIO_DIR = Path(__file__).resolve().parent
@@ -117,12 +119,28 @@ class ControllerConfig:
         whole_body: the QP's gains and weights (its ``b`` is overwritten to match ``dz_vrp``).
         observer_gain: the disturbance observer's rate ``k_F`` [1/s] (44): its estimate follows a
             constant force as ``1 - e^(-k_F t)``; higher reacts faster and passes more noise.
+        observer_vertical_gain: the observer's rate for the vertical axis [1/s]; it runs even
+            without ``disturbance_observer`` (which adds the horizontal axes at ``observer_gain``
+            and the lean against them): a mass the model lacks is a constant vertical force the
+            contact forces then carry (without it, 10 % more mass sinks the CoM ~10 cm and the
+            knees give way). 0: no vertical estimate.
+        observer_vertical_shift: let the estimate's vertical part shift the references too, as
+            (47)-(49) do in 3D. Off by default: a vertical estimate (a mass the model lacks, a
+            carried load) would move the CoM height by ``b^2 F_z / m`` (9 cm for a tenth of the
+            weight, stretching the knees); the contact forces compensate it in every axis anyway.
     """
 
     k_xi: List[float] = dataclasses.field(default_factory=lambda: [3.0, 3.0, 3.0])
     dz_vrp: Optional[float] = None
     whole_body: WholeBodyControllerParams = dataclasses.field(default_factory=WholeBodyControllerParams)
     observer_gain: float = 10.0
+    observer_vertical_gain: float = 10.0
+    observer_vertical_shift: bool = False
+
+    def observer_gains(self, horizontal: bool) -> List[float]:
+        """The observer's rate per axis (x, y, z) [1/s]; x and y 0 unless ``horizontal``."""
+        rate = self.observer_gain if horizontal else 0.0
+        return [rate, rate, self.observer_vertical_gain]
 
     @property
     def b(self) -> float:
@@ -171,6 +189,10 @@ class Scenario:
         step_adjustment: move footsteps to recover from pushes (paper III-A).
         step_adjuster: how step adjustment moves footsteps and timing (:class:`StepAdjusterConfig`).
         disturbance_observer: estimate and lean against sustained forces (paper III-C).
+        model_error: how the simulated robot differs from the model the controller uses
+            (:class:`~dcm_drake.robots.ModelError`; default: not at all).
+        sensing: what the controller measures instead of the true state: noise and latency
+            (:class:`~dcm_drake.method.sensing.Sensing`; default: the true state).
     """
 
     name: str = "stand"
@@ -185,6 +207,8 @@ class Scenario:
     step_adjustment: bool = False
     step_adjuster: StepAdjusterConfig = dataclasses.field(default_factory=StepAdjusterConfig)
     disturbance_observer: bool = False
+    model_error: ModelError = dataclasses.field(default_factory=ModelError)
+    sensing: Sensing = dataclasses.field(default_factory=Sensing)
 
     def validate(self) -> None:
         """Raises :class:`ScenarioError` naming the first bad field (``walking.single_support_s``,
@@ -194,12 +218,13 @@ class Scenario:
             push.validate(f"pushes[{i}]")
         # The nested configs check themselves (the typed loader sets fields without __post_init__).
         for where, check in (("controller.whole_body.", self.controller.whole_body.validate),
-                             ("step_adjuster.timing.", lambda: dataclasses.replace(self.step_adjuster.timing))):
+                             ("step_adjuster.timing.", lambda: dataclasses.replace(self.step_adjuster.timing)),
+                             ("sensing.", self.sensing.validate), ("", self.model_error.validate)):
             try:
                 check()
             except ValueError as error:
                 raise ScenarioError(str(error).replace("WholeBodyControllerParams.", where)
-                                    .replace("StepTiming.", where)) from None
+                                    .replace("StepTiming.", where).replace("Sensing.", where)) from None
 
 
 def _positive(value) -> bool:
@@ -237,6 +262,7 @@ _FIELD_RULES = {
         "k_xi": (lambda v: len(v) == 3 and min(v) > 0.0, "3 positive numbers [x, y, z]"),
         "dz_vrp": (_positive, "positive"),
         "observer_gain": (_positive, "positive"),
+        "observer_vertical_gain": (_nonnegative, ">= 0 (0: off)"),
     },
     StepAdjusterConfig: {"blend_s": (_nonnegative, ">= 0")},
 }
@@ -285,6 +311,13 @@ def _check_value(value, hint, path: str) -> None:
         (hint,) = [arg for arg in typing.get_args(hint) if arg is not type(None)]
     if dataclasses.is_dataclass(hint):
         _check_schema(value, hint, path)
+    elif typing.get_origin(hint) is dict:
+        if not isinstance(value, dict):
+            raise ScenarioError(f"{path} must be a mapping, got {value!r}")
+        key_type, item = typing.get_args(hint)
+        for key, element in value.items():
+            _check_value(key, key_type, f"{path} key")
+            _check_value(element, item, f"{path}[{key!r}]")
     elif typing.get_origin(hint) is list:
         if not isinstance(value, list):
             raise ScenarioError(f"{path} must be a list, got {value!r}")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from dcm_drake.method.observer import shift_references
@@ -19,19 +20,24 @@ class DcmTrackingController(LeafSystem):
         b: DCM time constant [s].
         k_xi: DCM error decay rate [1/s], scalar or per axis.
         mass: robot mass [kg], for the reference shift of the disturbance observer.
+        shift_axes: which axes (x, y, z) of ``F_hat`` shift the references (default all, as in
+            (47)-(49)); the diagram leaves z out unless asked (see ``ControllerConfig``).
 
     Input ports ``dcm_ref``, ``vrp_ref``, ``dcm`` (measured) and, optional, ``perturbation_force``
     (the observer's estimate ``F_hat``: both references are then shifted by ``-(b^2/m) F_hat``,
     (47)-(49), so the robot leans against the force); output port ``vrp_cmd`` (3 each).
     """
 
-    def __init__(self, b: float, k_xi, mass: float | None = None):
+    def __init__(self, b: float, k_xi, mass: float | None = None, shift_axes=(True, True, True)):
         super().__init__()
         if not (math.isfinite(b) and b > 0.0):
             raise ValueError(f"the DCM time constant b must be finite and positive, got {b}")
         if mass is not None and not (math.isfinite(mass) and mass > 0.0):
             raise ValueError(f"mass must be finite and positive, got {mass}")
         self._b, self._k, self._mass = float(b), check_gain(k_xi), mass
+        if len(shift_axes) != 3:
+            raise ValueError(f"shift_axes must be 3 flags (x, y, z), got {shift_axes}")
+        self._shift_mask = np.array([float(bool(a)) for a in shift_axes])
         self._ports = [self.DeclareVectorInputPort(name, 3) for name in ("dcm_ref", "vrp_ref", "dcm")]
         self._force = self.DeclareVectorInputPort("perturbation_force", 3)
         self.DeclareVectorOutputPort("vrp_cmd", 3, self._calc)
@@ -41,5 +47,6 @@ class DcmTrackingController(LeafSystem):
         if self._force.HasValue(context):
             if self._mass is None:
                 raise ValueError("perturbation_force is connected: construct with the robot's mass")
-            vrp_ref, dcm_ref = shift_references(vrp_ref, dcm_ref, self._force.Eval(context), self._mass, self._b)
+            force = self._shift_mask * self._force.Eval(context)
+            vrp_ref, dcm_ref = shift_references(vrp_ref, dcm_ref, force, self._mass, self._b)
         output.SetFromVector(dcm_tracking_law(vrp_ref, dcm_ref, dcm, self._k, self._b))

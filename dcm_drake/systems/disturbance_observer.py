@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
@@ -18,7 +20,9 @@ class DisturbanceObserver(LeafSystem):
 
     Args:
         mass: total mass m [kg].
-        gain: observer gain k_F [1/s] (first-order convergence rate of the estimate).
+        gain: observer gain k_F [1/s] (first-order convergence rate of the estimate), or one per
+            axis (x, y, z): the recursion (45)-(46) is independent per axis, and a 0 there keeps
+            that axis's estimate at zero.
         period: tick period [s]; ``gain * period <= 1`` (see :mod:`dcm_drake.method.observer`).
 
     Input ports: ``com_velocity`` (3, [m/s]); ``known_force`` (3, [N]: the known total force on the
@@ -44,7 +48,16 @@ class DisturbanceObserver(LeafSystem):
 
     def __init__(self, mass: float, gain: float, period: float = 1e-3):
         super().__init__()
-        self._mass, self._gain, self._period = check_observer_parameters(mass, gain, period)
+        if np.ndim(gain) == 0:
+            self._mass, self._gain, self._period = check_observer_parameters(mass, gain, period)
+        else:
+            if np.shape(gain) != (3,):
+                raise ValueError(f"gain must be a number or 3 numbers (x, y, z), got {gain}")
+            if not all(g == 0.0 for g in gain if math.isfinite(g) and g <= 0.0) or not any(g > 0.0 for g in gain):
+                raise ValueError(f"per-axis gains must be >= 0 (0: no estimate on that axis), one positive, got {gain}")
+            checked = [check_observer_parameters(mass, g, period) for g in gain if g > 0.0]
+            self._mass, self._period = checked[0][0], checked[0][2]
+            self._gain = np.array([float(g) for g in gain])
         self._velocity = self.DeclareVectorInputPort("com_velocity", 3)
         self._known = self.DeclareVectorInputPort("known_force", 3)
         self._p_index = self.DeclareDiscreteState(BasicVector(np.zeros(3)))
