@@ -49,12 +49,14 @@ def test_systems_refuse_kinematics_of_another_plant(plant_and_state):
 
 def test_walking_diagram_evaluates_the_model_once_per_state():
     """The estimator and the whole-body controller share one MeasuredKinematics: after a tick,
-    the controller's queries and the estimator's three ports set the state once."""
+    the controller's queries and the estimator's three ports set the state once. The model they
+    query is the controller's own, not the simulated plant."""
     diagram = dcm_drake.build_walking_diagram(dcm_drake.load_scenario("stand"))
     estimator = diagram.GetSubsystemByName("estimator")
     controller = diagram.GetSubsystemByName("whole_body_controller")
     assert estimator._kinematics is controller._kinematics
-    kinematics, plant = estimator._kinematics, diagram.GetSubsystemByName("plant")
+    kinematics, plant = estimator._kinematics, estimator._kinematics.plant
+    assert plant is not diagram.GetSubsystemByName("plant") and plant is controller._plant
     calls = []
     original = plant.SetPositionsAndVelocities
 

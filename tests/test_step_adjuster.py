@@ -145,11 +145,14 @@ def test_the_commanded_vrp_stays_continuous_through_the_adjustment(lateral_push)
     foot and the next step, the commanded VRP (which also feeds back the measured DCM) never moves
     more in a tick than the smooth adapted reference does at its fastest (in the double support
     after the moved step, ~4 mm a tick). A foot that lands late in its travel, or with a sideways
-    impact, fails this: without ``swing_land_s`` the touchdown stepped it by 18 mm."""
+    impact, fails this: without ``swing_land_s`` the touchdown stepped it by 18 mm. Horizontal:
+    the vertical part is the CoM-height feedback, which the vertical observer (on by default since
+    the robustness work) moves at touchdown impacts; with it the 3-D change was 4.59 mm against
+    4.27 mm without, the horizontal one 3.91 mm in both."""
     result = lateral_push[True]
     window = after_the_push(result)
-    commanded = per_tick_change(result.logs["vrp_cmd"])[window]
-    reference = per_tick_change(result.logs["vrp_adj"])[window]
+    commanded = per_tick_change(result.logs["vrp_cmd"][:, :2])[window]
+    reference = per_tick_change(result.logs["vrp_adj"][:, :2])[window]
     assert commanded.max() <= 1.1 * reference.max(), (commanded.max(), reference.max())
 
 
