@@ -146,7 +146,9 @@ def _add_meshcat(builder, scene_graph, meshcat, plan, scenario, exports, pushes,
         builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
     )
     visualizer.set_name("meshcat_visualizer")
-    adjusted, estimate = "footstep_offsets" in exports, "perturbation_force" in exports
+    # The estimate is drawn with the disturbance observer (its vertical axis alone, a mass error,
+    # runs in every scenario and is not drawn).
+    adjusted, estimate = "footstep_offsets" in exports, scenario.disturbance_observer
     overlay = builder.AddNamedSystem("meshcat_overlay", MeshcatOverlay(
         meshcat, plan, len(scenario.pushes) + 1, sole_outlines(robot), scenario.controller.dz_vrp,
         footstep_offsets=adjusted, estimate=estimate))
