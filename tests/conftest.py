@@ -3,6 +3,7 @@ detector for logged signals."""
 
 import contextlib
 import os
+import signal
 import subprocess
 import sys
 
@@ -82,8 +83,11 @@ def cli_process(*args):
     """``python -m dcm_drake ARGS`` with unbuffered, merged text output in ``.stdout``; killed if
     still running when the block ends, its pipe closed."""
     env = dict(os.environ, PYTHONUNBUFFERED="1")
+    # Ctrl-C (SIGINT) as from a terminal: pytest run as a background job of a non-interactive
+    # shell ignores SIGINT, and a child would inherit that (Python then installs no handler).
     process = subprocess.Popen([sys.executable, "-m", "dcm_drake", *args],
-                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         yield process
     finally:
