@@ -22,8 +22,6 @@ from dcm_drake.scenarios import load_scenario
 from dcm_drake.sweep_output import write_csv
 
 SCENARIOS = ("walk_forward", "walk_push_lateral")
-UNITS = {"mass": "x mass", "torso": "m", "position": "", "velocity": "", "orientation": "rad",
-         "latency": "ticks (1 ms)", "friction": "mu"}
 
 
 def described(factor, amount) -> str:

@@ -22,18 +22,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from test_robustness import ALL, FACTORS  # noqa: E402  (the same factors as the tests)
 
-from dcm_drake.fieldpath import coerce, field_type, set_path  # noqa: E402
-from dcm_drake.scenarios import Scenario, load_scenario  # noqa: E402
+from dcm_drake.fieldpath import with_fields  # noqa: E402
+from dcm_drake.scenarios import load_scenario  # noqa: E402
 from dcm_drake.sweep import connect, run_point  # noqa: E402
 
 SCENARIOS = ("walk_forward", "walk_push_lateral")
 
 
 def scenario_with(name, robot, fields):
-    scenario = load_scenario(name, robot)
-    for path, value in fields.items():
-        set_path(scenario, path, coerce(field_type(Scenario, path), value, path))
-    return scenario
+    return with_fields(load_scenario(name, robot), fields)
 
 
 def cell(value, scale=1.0, digits=2):

@@ -112,6 +112,17 @@ def _step(obj, segment: str, path: str):
     return segment
 
 
+def with_fields(scenario, fields: dict):
+    """A deep copy of the dataclass ``scenario`` with ``fields`` (dotted path -> value) set, each
+    value checked against its field's type and converted (:func:`coerce`)."""
+    import copy
+
+    changed = copy.deepcopy(scenario)
+    for path, value in fields.items():
+        set_path(changed, path, coerce(field_type(type(scenario), path), value, path))
+    return changed
+
+
 def set_path(obj, path: str, value) -> None:
     """Sets the field at ``path`` in the dataclass instance ``obj`` (value already coerced)."""
     *parents, last = path.split(".")

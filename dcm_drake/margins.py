@@ -13,14 +13,13 @@ so an interrupted run resumes), so a cluster works on all factors at once.
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import math
 import sys
 import time
 from typing import Callable, Dict, List, Optional
 
-from dcm_drake.fieldpath import coerce, field_type, set_path
+from dcm_drake.fieldpath import with_fields
 from dcm_drake.scenarios import Scenario
 from dcm_drake.sweep import RecordStore, _Progress, _Runner, connect
 
@@ -38,10 +37,7 @@ class Factor:
     integer: bool = False
 
     def scenario(self, base: Scenario, amount: float) -> Scenario:
-        scenario = copy.deepcopy(base)
-        for path, value_at in self.fields.items():
-            set_path(scenario, path, coerce(field_type(Scenario, path), value_at(amount), path))
-        return scenario
+        return with_fields(base, self.values(amount))
 
     def values(self, amount: Optional[float]) -> dict:
         """The fields' values at ``amount`` (None: None)."""

@@ -4,12 +4,10 @@ slippery ground, each alone and all together (issue: robust beyond a perfect mod
 Everything is judged on the simulated robot's own state: the fall monitor, the DCM computed from
 the plant's state with the simulated (erroneous) plant, the soles' landing and slip."""
 
-import copy
-
 import numpy as np
 import pytest
 
-from dcm_drake.fieldpath import coerce, field_type, set_path
+from dcm_drake.fieldpath import with_fields
 from dcm_drake.scenarios import Scenario, load_scenario
 from dcm_drake.simulation import simulate
 
@@ -32,11 +30,8 @@ ALL = {"all, mass +10 %": {**ALL_HEAVY, "model_error.mass_scale": 1.1},
        "all, mass -10 %": {**ALL_HEAVY, "model_error.mass_scale": 0.9}}
 
 
-def with_fields(name: str, fields: dict) -> Scenario:
-    scenario = copy.deepcopy(load_scenario(name))
-    for path, value in fields.items():
-        set_path(scenario, path, coerce(field_type(Scenario, path), value, path))
-    return scenario
+def scenario_with(name: str, fields: dict) -> Scenario:
+    return with_fields(load_scenario(name), fields)
 
 
 def planned_distance(result) -> float:
@@ -53,7 +48,7 @@ def check_survived_walking(result):
 
 def test_walk_forward_with_everything_at_once_tracks_lands_and_holds():
     """Mass +10 %, torso CoM 3 cm forward, friction 0.5, the noises, 2 ticks of latency."""
-    result = simulate(with_fields("walk_forward", ALL["all, mass +10 %"]))
+    result = simulate(scenario_with("walk_forward", ALL["all, mass +10 %"]))
     check_survived_walking(result)
     rms, _ = result.dcm_error()
     assert rms <= 0.02, f"DCM RMS {rms * 100:.2f} cm"
@@ -65,7 +60,7 @@ def test_walk_forward_with_everything_at_once_tracks_lands_and_holds():
 
 @pytest.mark.slow
 def test_walk_forward_with_everything_at_once_and_a_lighter_robot():
-    result = simulate(with_fields("walk_forward", ALL["all, mass -10 %"]))
+    result = simulate(scenario_with("walk_forward", ALL["all, mass -10 %"]))
     check_survived_walking(result)
     assert result.dcm_error()[0] <= 0.02
     assert result.landing_errors().max() <= 0.01
@@ -75,20 +70,20 @@ def test_walk_forward_with_everything_at_once_and_a_lighter_robot():
 @pytest.mark.slow
 @pytest.mark.parametrize("label", list(ALL))
 def test_walk_push_lateral_survives_everything_at_once(label):
-    check_survived_walking(simulate(with_fields("walk_push_lateral", ALL[label])))
+    check_survived_walking(simulate(scenario_with("walk_push_lateral", ALL[label])))
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("scenario", ["walk_forward", "walk_push_lateral"])
 @pytest.mark.parametrize("label", list(FACTORS))
 def test_survives_each_factor_alone(scenario, label):
-    check_survived_walking(simulate(with_fields(scenario, FACTORS[label])))
+    check_survived_walking(simulate(scenario_with(scenario, FACTORS[label])))
 
 
 def test_a_noisy_run_is_deterministic_for_its_seed():
     fields = {**NOISE, "sensing.latency_ticks": 1, "sensing.seed": 3}
-    first = simulate(with_fields("stand_push", fields), duration_s=1.5)
-    again = simulate(with_fields("stand_push", fields), duration_s=1.5)
+    first = simulate(scenario_with("stand_push", fields), duration_s=1.5)
+    again = simulate(scenario_with("stand_push", fields), duration_s=1.5)
     np.testing.assert_array_equal(first.logs["plant_state"], again.logs["plant_state"])
-    other = simulate(with_fields("stand_push", {**fields, "sensing.seed": 4}), duration_s=1.5)
+    other = simulate(scenario_with("stand_push", {**fields, "sensing.seed": 4}), duration_s=1.5)
     assert not np.array_equal(first.logs["plant_state"], other.logs["plant_state"])

@@ -53,7 +53,7 @@ class DisturbanceObserver(LeafSystem):
         else:
             if np.shape(gain) != (3,):
                 raise ValueError(f"gain must be a number or 3 numbers (x, y, z), got {gain}")
-            if not all(g == 0.0 for g in gain if math.isfinite(g) and g <= 0.0) or not any(g > 0.0 for g in gain):
+            if not (all(math.isfinite(g) and g >= 0.0 for g in gain) and any(g > 0.0 for g in gain)):
                 raise ValueError(f"per-axis gains must be >= 0 (0: no estimate on that axis), one positive, got {gain}")
             checked = [check_observer_parameters(mass, g, period) for g in gain if g > 0.0]
             self._mass, self._period = checked[0][0], checked[0][2]
