@@ -13,9 +13,10 @@ The ``MakeHardwareStation`` idiom: a function from a :class:`~dcm_drake.scenario
 The simulated ``plant`` is the scenario's robot with its ``model_error``; the estimator, the
 whole-body controller and the observer use a model of their own (the robot description's,
 :func:`~dcm_drake.robot.build_controller_plant`, outside the diagram), and read the state the
-``sensor`` passes on (the scenario's ``sensing``: noise, latency; by default the true state).
+``sensor`` passes on (the scenario's ``sensing``: noise, latency). With exact sensing (the default)
+there is no ``sensor``: they read the plant state itself, and ``measured_state`` is ``plant_state``.
 
-Subsystems: ``plant``, ``scene_graph``, ``sensor``, ``planner``, ``estimator``, ``dcm_tracking``,
+Subsystems: ``plant``, ``scene_graph``, ``sensor`` (unless the sensing is exact), ``planner``, ``estimator``, ``dcm_tracking``,
 ``whole_body_controller``, ``pushes``. Exported outputs: ``plant_state``, ``measured_state``, ``com``,
 ``com_velocity``, ``dcm``, ``dcm_ref``, ``vrp_ref``, ``vrp_cmd``, ``com_ref``, ``contact_state``,
 ``foot_refs``, ``joint_torques``, ``contact_force_cmd``, ``qp_failures``, ``push_force``,
@@ -113,6 +114,17 @@ def make_walking_plan(scenario: Scenario, feet: dict, robot: RobotInfo) -> Walki
     )
 
 
+def _measured_state(builder, state, model_plant, sensing):
+    """The port the controllers read the state from: a ``sensor`` adding the scenario's noise and
+    latency to the true state, or with exact sensing the plant's state port itself (a sensor
+    would pass it on unchanged, at a Python callback a tick)."""
+    if sensing.is_exact:
+        return state
+    sensor = builder.AddNamedSystem("sensor", StateSensor(model_plant, sensing, CONTROL_PERIOD))
+    builder.Connect(state, sensor.GetInputPort("plant_state"))
+    return sensor.GetOutputPort("measured_state")
+
+
 def _add_disturbance_observer(builder, scenario, estimator, tracking, controller):
     """(42)-(49): estimate the perturbing force from momentum, shift the references against it and
     compensate it in the contact forces. The horizontal axes with ``disturbance_observer``; the
@@ -180,8 +192,6 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
     planner = builder.AddNamedSystem(
         "planner", DcmPlanner(plan, swing, period=CONTROL_PERIOD, start_time_s=scenario.walking.start_s)
     )
-    # What the controller measures (noise, latency) of the true state.
-    sensor = builder.AddNamedSystem("sensor", StateSensor(model.plant, scenario.sensing, CONTROL_PERIOD))
     # One evaluation of the model per measured state, shared by the estimator and the controller.
     kinematics = MeasuredKinematics(model.plant)
     estimator = builder.AddNamedSystem("estimator", CentroidalStateEstimator(model.plant, b, kinematics))
@@ -197,9 +207,8 @@ def build_walking_diagram(scenario: Scenario, meshcat=None, plant_config: Multib
     pushes = builder.AddNamedSystem("pushes", ExternalPushes(plant, scenario.pushes))
 
     state = plant.get_state_output_port()
-    builder.Connect(state, sensor.GetInputPort("plant_state"))
     builder.Connect(state, pushes.GetInputPort("plant_state"))
-    measured = sensor.GetOutputPort("measured_state")
+    measured = _measured_state(builder, state, model.plant, scenario.sensing)
     for system in (estimator, controller):
         builder.Connect(measured, system.GetInputPort("plant_state"))
     builder.Connect(estimator.GetOutputPort("dcm"), tracking.GetInputPort("dcm"))

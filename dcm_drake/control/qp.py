@@ -38,8 +38,17 @@ import daqp
 import numpy as np
 from threadpoolctl import ThreadpoolController
 
+from dcm_drake.control.kernels import (
+    acceleration_cost,
+    eliminate_constrained,
+    recover_solution,
+    reduced_problem,
+    torque_and_limit_bounds,
+)
+
 #: DAQP's infinity: bounds at +-INF are never activated.
 INF = 1e30
+_NO_INDEX, _NO_VALUE = np.zeros(0, dtype=np.int64), np.zeros(0)  # (no joint limits)
 
 
 class SingleThreadedBlas:
@@ -145,19 +154,17 @@ class _Configuration:
         self.o = np.setdiff1d(np.arange(qp.nv), self.u)
         self.nu_, self.no = len(self.u), len(self.o)
         self.nz = nz = nfs + self.no
-        #: Velocity indices in the order [u, o]: one gather puts E's columns into that order.
-        self.perm = np.concatenate([self.u, self.o])
-        self.E = np.zeros((self.nu_, qp.nv))  # the rows of K u = ..., in the plant's columns
-        self.E_perm = np.zeros((self.nu_, qp.nv))  # ... in the columns [u, o]: K = E_perm[:, :nu]
-        # Right-hand side of K [P Q p] = RHS; the constant zero block stays zero.
+        # The same index sets as arrays, and the scratch space of K [T_u t_u] = RHS (kernels.py).
+        self.f_index = np.array([3 * p + k for p in points for k in range(3)], dtype=np.int64)
+        self.foot_rows = np.array([6 * i + k for i in stance for k in range(6)], dtype=np.int64)
+        self.K = np.zeros((self.nu_, self.nu_))
         self.rhs = np.zeros((self.nu_, nz + 1))
         # T_ext = [T t] maps [z; 1] to vdot: vdot = T z + t; its o rows are a constant identity block.
         self.T_ext = np.zeros((qp.nv, nz + 1))
         self.T_ext[self.o, nfs:nz] = np.eye(self.no)
-        self.T, self.t = self.T_ext[:, :nz], self.T_ext[:, nz]
-        # [H_vv; M_a] T_ext and the gradient g_v beside it, then T_ext^T times its top: one product each.
-        self.Y = np.zeros((qp.nv + qp.n_act, nz + 2))
-        self.C = np.zeros((nz + 1, nz + 2))
+        # Scratch space of reduced_problem: H_vv [T t] and M_a [T t].
+        self.W = np.zeros((qp.nv, nz + 1))
+        self.MT = np.zeros((qp.n_act, nz + 1))
         # Constant force-block Hessian and gradient weights.
         n_pts = len(points)
         S = np.tile(np.eye(3), (1, n_pts))
@@ -191,6 +198,9 @@ class _Configuration:
         self.b_tau = slice(n_simple + n_fric, m)
         self.H = np.zeros((nz, nz))
         self.g = np.zeros(nz)
+        self.A_tau = self.A[self.r_tau]  # (a view: the torque rows of A)
+        self.tau_offset = np.zeros(qp.n_act)
+        self.has_limits = len(self.z_limited) > 0
         self.model = daqp.Model()
         self.needs_setup = True
 
@@ -239,6 +249,12 @@ class WholeBodyQp:
         self._fb = _as_slice(self.fb)
         self.act = np.asarray(actuated_velocity_indices, dtype=int)
         self.n_act = len(self.act)
+        # The torque rows are kept in velocity order, not actuator order: the rows of M, h and J they
+        # read are then one slice (every joint actuated: the usual case), not a gather each tick;
+        # only the solution is put into actuator order.
+        velocity_order = np.argsort(self.act, kind="stable")
+        self._act_index = self.act[velocity_order]
+        self._actuator_of_row = velocity_order
         self.joints = np.setdiff1d(np.arange(self.nv), self.fb)
         self.contacts = tuple(contacts)
         for i, contact in enumerate(self.contacts):
@@ -265,6 +281,7 @@ class WholeBodyQp:
             raise ValueError("force_regularization and acceleration_regularization must be > 0 "
                              "(they make the QP Hessian positive definite)")
         self.tau_limits = torque_limits
+        self._tau_limits_rows = torque_limits[velocity_order]  # (in the torque rows' order)
         self.w_force_sum = float(force_sum_weight)
         self.w_force_reg = float(force_regularization)
         self.max_iterations = int(max_iterations)
@@ -281,11 +298,8 @@ class WholeBodyQp:
             self.limit_horizon = float(limit_horizon_s)
         self._H_vv_const = acceleration_regularization * np.eye(self.nv)
         self._H_vv_const[self.joints, self.joints] += posture_weights
-        self._Wtask_J = np.zeros((self.n_task, self.nv))
-        self._stack = np.zeros((self.nv + self.n_act, self.nv))  # [H_vv; M_a]
+        self._H_vv, self._g_v = np.zeros((self.nv, self.nv)), np.zeros(self.nv)
         self.n_fb = len(self.fb)
-        self._joints = _as_slice(self.joints)
-        self._neg_tau_limits = -self.tau_limits
         self._configs = {}
         self.t_assembly = self.t_solve = 0.0  # last solve's timings [s]
 
@@ -336,82 +350,48 @@ class WholeBodyQp:
         """
         t0 = time.perf_counter()
         c = self._configuration(contact)
-        nfs, nz, nv, n_fb = c.nfs, c.nz, self.nv, self.n_fb
-        # Acceleration-space cost H_vv, g_v: into the stack [H_vv; M_a] (rows of Y's product).
-        S, Y = self._stack, c.Y
-        WJ = np.multiply(task_w[:, None], task_J, out=self._Wtask_J)
-        H_vv = np.matmul(task_J.T, WJ, out=S[:nv])
-        H_vv += self._H_vv_const
-        np.take(M, self.act, axis=0, out=S[nv:])
-        g_v = np.matmul(task_rhs, WJ, out=Y[:nv, nz + 1])
-        np.negative(g_v, out=g_v)
-        g_v[self._joints] -= self._posture_w * posture_rhs
-
-        # Eliminate u = [floating base, stance legs]: K u = [J_b^T f - M_bo vdot_o - h_b; rhs].
-        E, rhs, fb = c.E, c.rhs, self._fb
-        E[:n_fb] = M[fb]
-        E[n_fb:] = foot_J[c.eq_foot_rows]
-        E_perm = np.take(E, c.perm, axis=1, out=c.E_perm)
-        Jc_s = Jc[c.f_cols]
-        rhs[:n_fb, :nfs] = Jc_s[:, fb].T
-        np.negative(E_perm[:, c.nu_:], out=rhs[:, nfs:nz])
-        np.negative(h[fb], out=rhs[:n_fb, nz])
-        rhs[n_fb:, nz] = foot_rhs[c.eq_foot_rows]
-        try:
-            X = np.linalg.solve(E_perm[:, :c.nu_], rhs)
-        except np.linalg.LinAlgError:
+        # The cost in vdot (tasks, posture, regularisation), then vdot = T z + t from the equalities,
+        # then the cost and torque rows in z (kernels.py: compiled, see there why).
+        acceleration_cost(task_J, task_w, task_rhs, self._H_vv_const, self.joints, self._posture_w,
+                          posture_rhs, self._H_vv, self._g_v)
+        if not eliminate_constrained(M, h, Jc, foot_J, foot_rhs, self.fb, c.foot_rows, c.u, c.o,
+                                     c.f_index, c.K, c.rhs, c.T_ext):
             self.t_assembly, self.t_solve = time.perf_counter() - t0, 0.0
             return self._failed(-100)
-        T_ext = c.T_ext
-        T_ext[c.u] = X
-
-        # Reduced cost and torque rows, from two products: Y = [H_vv; M_a] T_ext (beside g_v), and
-        # T_ext^T Y_top = [[T^T H_vv T, T^T H_vv t, T^T g_v], ...].
-        np.matmul(S, T_ext, out=Y[:, :nz + 1])
-        C = np.matmul(T_ext.T, Y[:nv], out=c.C)
-        H = np.add(C[:nz, :nz], c.H_const, out=c.H)
-        g = np.add(C[:nz, nz], C[:nz, nz + 1], out=c.g)
-        g[:nfs] += c.force_sum_gradient @ force_sum_des
-        # Torque rows: tau = M_a T z + (M_a t + h_a) - J_a^T f.
-        A_tau = c.A[c.r_tau]
-        A_tau[:] = Y[nv:, :nz]
-        A_tau[:, :nfs] -= np.take(Jc_s, self.act, axis=1).T
-        tau_offset = Y[nv:, nz] + h[self.act]
-        np.subtract(self.tau_limits, tau_offset, out=c.bu[c.b_tau])
-        np.subtract(self._neg_tau_limits, tau_offset, out=c.bl[c.b_tau])
-        if len(c.z_limited):
-            j = c.j_limited
-            drift = q_joints[j] + self.limit_horizon * v_joints[j]
-            drift *= c.limit_scale
-            upper = c.limit_upper - drift
-            c.bu[c.z_limited] = upper
-            c.bl[c.z_limited] = np.minimum(c.limit_lower - drift, upper)
+        reduced_problem(self._H_vv, self._g_v, M, h, Jc, c.T_ext, c.u, c.o, c.f_index, self._act_index,
+                        c.H_const, c.force_sum_gradient, force_sum_des, c.W, c.MT, c.H, c.g, c.A_tau,
+                        c.tau_offset)
+        if c.has_limits:
+            torque_and_limit_bounds(c.tau_offset, self._tau_limits_rows, c.b_tau.start, c.z_limited,
+                                    c.j_limited, q_joints, v_joints, self.limit_horizon, c.limit_scale,
+                                    c.limit_upper, c.limit_lower, c.bu, c.bl)
+        else:
+            torque_and_limit_bounds(c.tau_offset, self._tau_limits_rows, c.b_tau.start, _NO_INDEX,
+                                    _NO_INDEX, _NO_VALUE, _NO_VALUE, 1.0, 1.0, _NO_VALUE, _NO_VALUE,
+                                    c.bu, c.bl)
 
         t1 = time.perf_counter()
         self.t_assembly = t1 - t0
         model = c.model
         if c.needs_setup:
             model.settings = {"iter_limit": self.max_iterations}
-            flag, _ = model.setup(H, g, c.A, c.bu, c.bl)
+            flag, _ = model.setup(c.H, c.g, c.A, c.bu, c.bl)
             c.needs_setup = flag < 0
         else:
-            flag = model.update(H=H, f=g, A=c.A, bupper=c.bu, blower=c.bl)
+            flag = model.update(H=c.H, f=c.g, A=c.A, bupper=c.bu, blower=c.bl)
         if flag < 0:
             c.needs_setup = True
             self.t_solve = time.perf_counter() - t1
             return self._failed(flag)
         z, _, exitflag, info = model.solve()
         self.t_solve = time.perf_counter() - t1
-        if exitflag <= 0 or not math.isfinite(z.sum()):
+        forces, vdot, tau = np.empty(self.nf), np.empty(self.nv), np.empty(self.n_act)
+        if exitflag <= 0 or not recover_solution(z, c.T_ext, c.u, c.o, c.f_index, c.A_tau, c.tau_offset,
+                                                 self._actuator_of_row, forces, vdot, tau):
             # Start this configuration from scratch next time (its active set may be corrupt).
             c.needs_setup = True
             return self._failed(exitflag, info.get("iterations", 0))
-        forces = np.zeros(self.nf)
-        forces[c.f_cols] = z[:nfs]  # (swinging feet stay 0)
-        vdot = c.T @ z + c.t
-        tau = A_tau @ z + tau_offset
-        return QpResult(True, int(exitflag), int(info["iterations"]), vdot,
-                        forces.reshape(self.nc, 3), tau)
+        return QpResult(True, int(exitflag), int(info["iterations"]), vdot, forces.reshape(self.nc, 3), tau)
 
     def _failed(self, exitflag: int, iterations: int = 0) -> QpResult:
         return QpResult(False, int(exitflag), int(iterations), np.full(self.nv, np.nan),

@@ -29,7 +29,7 @@ class DisturbanceObserver(LeafSystem):
     CoM without the perturbation, i.e. the commanded contact-force sum plus gravity ``m g_vec``).
     Output port: ``perturbation_force`` (3, [N]), read from the discrete state (no feedthrough).
 
-    Tick timing. Discrete state ``p_hat`` (3), ``F_hat`` (3) and ``[initialised, t_last]`` (2).
+    Tick timing. Discrete state ``F_hat`` (3, the output) and ``[p_hat (3), initialised, t_last]`` (5).
 
     * Initialization event (and the first periodic tick if it was not run): ``p_hat = m xdot``
       from the first measured velocity, ``F_hat = 0``.
@@ -60,9 +60,9 @@ class DisturbanceObserver(LeafSystem):
             self._gain = np.array([float(g) for g in gain])
         self._velocity = self.DeclareVectorInputPort("com_velocity", 3)
         self._known = self.DeclareVectorInputPort("known_force", 3)
-        self._p_index = self.DeclareDiscreteState(BasicVector(np.zeros(3)))
         self._f_index = self.DeclareDiscreteState(BasicVector(np.zeros(3)))
-        self._tick_index = self.DeclareDiscreteState(BasicVector(np.zeros(2)))
+        # p_hat and the tick bookkeeping in one group: one read and one write a tick.
+        self._p_index = self.DeclareDiscreteState(BasicVector(np.zeros(5)))
         self.DeclareStateOutputPort("perturbation_force", self._f_index)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialise)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._tick)
@@ -81,24 +81,23 @@ class DisturbanceObserver(LeafSystem):
 
     def momentum_estimate(self, context) -> np.ndarray:
         """``p_hat_k`` [kg m/s] held in ``context`` (consistent with the output ``F_hat_k``)."""
-        return context.get_discrete_state(self._p_index).value().copy()
+        return context.get_discrete_state(self._p_index).value()[:3].copy()
+
+    def _store(self, discrete_state, f_hat, p_hat, t):
+        discrete_state.set_value(self._f_index, f_hat)
+        discrete_state.set_value(self._p_index, np.r_[p_hat, 1.0, t])
 
     def _initialise(self, context, discrete_state):
         p_hat = initial_momentum(self._mass, self._velocity.Eval(context))
-        discrete_state.get_mutable_vector(self._p_index).SetFromVector(p_hat)
-        discrete_state.get_mutable_vector(self._f_index).SetFromVector(np.zeros(3))
-        discrete_state.get_mutable_vector(self._tick_index).SetFromVector([1.0, context.get_time()])
+        self._store(discrete_state, np.zeros(3), p_hat, context.get_time())
 
     def _tick(self, context, discrete_state):
-        initialised, t_last = context.get_discrete_state(self._tick_index).value()
-        t = context.get_time()
-        if initialised < 0.5 or not t > t_last:
+        held = context.get_discrete_state(self._p_index).value()
+        t, t_last = context.get_time(), held[4]
+        if held[3] < 0.5 or not t > t_last:
             self._initialise(context, discrete_state)
             return
-        p_hat = propagate_momentum(context.get_discrete_state(self._p_index).value(),
-                                   self._known.Eval(context),
+        p_hat = propagate_momentum(held[:3], self._known.Eval(context),
                                    context.get_discrete_state(self._f_index).value(), t - t_last)
         f_hat = estimate_perturbation(p_hat, self._velocity.Eval(context), self._mass, self._gain)
-        discrete_state.get_mutable_vector(self._p_index).SetFromVector(p_hat)
-        discrete_state.get_mutable_vector(self._f_index).SetFromVector(f_hat)
-        discrete_state.get_mutable_vector(self._tick_index).SetFromVector([1.0, t])
+        self._store(discrete_state, f_hat, p_hat, t)

@@ -45,10 +45,14 @@ class ExternalPushes(LeafSystem):
             self._applied_forces.append(applied)
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._applied = self.DeclareVectorInputPort("applied_force", 3)
+        # The forces are a function of time (when there are pushes) and of ``applied_force`` only:
+        # declared so, Drake recomputes them when those change, not at every change of the state.
+        forces_depend_on = {self._applied.ticket(), *([self.time_ticket()] if self._pushes else [])}
         self.DeclareAbstractOutputPort(
-            "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]), self._calc_spatial
+            "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]), self._calc_spatial,
+            prerequisites_of_calc=forces_depend_on,
         )
-        self.DeclareVectorOutputPort("total_force", 3, self._calc_total)
+        self.DeclareVectorOutputPort("total_force", 3, self._calc_total, prerequisites_of_calc=forces_depend_on)
         self.DeclareVectorOutputPort("force_on_body", 6 * len(self._bodies), self._calc_arrows)
 
     def _forces(self, context) -> list[np.ndarray]:

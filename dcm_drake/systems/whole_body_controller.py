@@ -275,6 +275,7 @@ class WholeBodyController(LeafSystem):
         self._rpy_cached, self._R_des = None, None
         self._swing_yaw = [(None, None)] * len(SIDES)  # per foot: (yaw, its level-sole rotation)
         self._pelvis_rows = self._pelvis_is_world_velocity_base(fb)
+        self._base_linear = slice(int(fb[3]), int(fb[3]) + 3)
         self._kinematics.invalidate()  # (the check above set states in the shared context)
         # F_des = (m / b^2)(com - vrp_cmd) - m g_vec - F_hat: the constant factor and term.
         self._force_gain, self._weight_force = self._mass / params.b**2, -self._mass * self._g_vec
@@ -405,8 +406,9 @@ class WholeBodyController(LeafSystem):
         return None
 
     def _pelvis_is_world_velocity_base(self, fb) -> bool:
-        """True if the pelvis angular velocity is v[fb[:3]] (world frame) with zero bias, as for
-        Drake's quaternion floating joint; then its Jacobian queries are skipped each tick."""
+        """True if the pelvis angular velocity is v[fb[:3]] (world frame) with zero bias and its
+        origin's velocity is v[fb[3:]] (world frame), as for Drake's quaternion floating joint;
+        then its Jacobian queries are skipped each tick."""
         plant, ctx, W = self._plant, self._ctx, self._world
         rng = np.random.default_rng(0)
         x = np.r_[plant.GetPositions(ctx), rng.standard_normal(self._nv)]
@@ -415,10 +417,10 @@ class WholeBodyController(LeafSystem):
         plant.SetPositionsAndVelocities(ctx, x)
         frame = self._pelvis.body_frame()
         kV = JacobianWrtVariable.kV
-        J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._zero3, W, W)[:3]
+        J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._zero3, W, W)
         bias = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._zero3, W, W).rotational()
         expected = np.zeros_like(J)
-        expected[:, fb[:3]] = np.eye(3)
+        expected[:, fb] = np.eye(6)
         ok = np.allclose(J, expected, atol=1e-12) and np.allclose(bias, 0.0, atol=1e-12)
         plant.SetDefaultContext(ctx)
         return ok
@@ -442,9 +444,12 @@ class WholeBodyController(LeafSystem):
         h -= plant.CalcGravityGeneralizedForces(ctx)
         h += self._damping * v
         if perturbation is not zero3 and perturbation.any():  # F_hat on the floating base, at the pelvis origin
-            J_pelvis = plant.CalcJacobianTranslationalVelocity(
-                ctx, kV, self._pelvis.body_frame(), zero3, W, W)
-            h -= J_pelvis.T @ perturbation
+            if self._pelvis_rows:  # its generalised force is F_hat itself, on the base's linear rows
+                h[self._base_linear] -= perturbation
+            else:
+                J_pelvis = plant.CalcJacobianTranslationalVelocity(
+                    ctx, kV, self._pelvis.body_frame(), zero3, W, W)
+                h -= J_pelvis.T @ perturbation
         com = self._kinematics.com(x)
 
         task_J, task_rhs, task_w = self._task_J, self._task_rhs, self._task_w

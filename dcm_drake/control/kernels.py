@@ -1,0 +1,222 @@
+"""Compiled (numba) kernels of the whole-body QP's per-tick reduction. Pure numpy + numba, no Drake.
+
+Why compiled: the reduction's elimination step is a dozen small gathers and one 18 x 18 solve with
+32 right-hand sides. In numpy that is a dozen calls and a LAPACK ``gesv``, each of which costs
+microseconds of call overhead on these tiny matrices -- and several times its micro-benchmark cost
+inside a simulation, whose contact solver evicts numpy's and LAPACK's code from the caches between
+ticks (``np.linalg.solve`` alone: 14 us in a loop, 60 us a tick in ``stand``). One compiled
+function with a few kilobytes of code does it all (measured in the issue-11 note).
+
+``cache=True`` keeps the compiled code next to this file (``__pycache__``): the first process to
+use the controller compiles it (a few seconds), later ones load it.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def lu_solve_in_place(K, B) -> bool:
+    """Solves ``K X = B`` by LU with partial pivoting, overwriting ``K`` (by its factors) and ``B``
+    (by ``X``). Returns False, leaving both half-done, if ``K`` is singular (a zero pivot)."""
+    n, m = K.shape[0], B.shape[1]
+    for k in range(n):
+        pivot, largest = k, abs(K[k, k])
+        for i in range(k + 1, n):
+            if abs(K[i, k]) > largest:
+                pivot, largest = i, abs(K[i, k])
+        if largest == 0.0 or not np.isfinite(largest):
+            return False
+        if pivot != k:
+            for j in range(n):
+                K[k, j], K[pivot, j] = K[pivot, j], K[k, j]
+            for j in range(m):
+                B[k, j], B[pivot, j] = B[pivot, j], B[k, j]
+        inverse = 1.0 / K[k, k]
+        for i in range(k + 1, n):
+            factor = K[i, k] * inverse
+            if factor != 0.0:
+                for j in range(k + 1, n):
+                    K[i, j] -= factor * K[k, j]
+                for j in range(m):
+                    B[i, j] -= factor * B[k, j]
+    for k in range(n - 1, -1, -1):
+        inverse = 1.0 / K[k, k]
+        for j in range(m):
+            value = B[k, j]
+            for i in range(k + 1, n):
+                value -= K[k, i] * B[i, j]
+            B[k, j] = value * inverse
+    return True
+
+
+@numba.njit(cache=True)
+def eliminate_constrained(M, h, Jc, foot_J, foot_rhs, fb, foot_rows, u, o, f_cols, K, RHS, T_ext) -> bool:
+    """The rows ``u`` of ``T_ext = [T t]`` (``vdot = T z + t``, ``z = [f_stance, vdot_o]``) from the
+    equality constraints, solved exactly (see :mod:`dcm_drake.control.qp`)::
+
+        floating-base dynamics  M_b vdot + h_b = Jc_b^T f
+        stance-foot no-slip     J_foot vdot = rhs_foot
+
+    i.e. ``K [T_u t_u] = RHS`` with ``K = [M_b; J_foot]`` restricted to the columns ``u`` and
+    ``RHS = [[Jc_b^T, -M_bo, -h_b], [0, -J_foot,o, rhs_foot]]``. ``fb``: floating-base velocity
+    indices; ``foot_rows``: rows of ``foot_J`` of the stance feet; ``f_cols``: rows of ``Jc`` of the
+    stance points. ``K`` (nu x nu) and ``RHS`` (nu x nz + 1) are scratch space; the rows ``o`` of
+    ``T_ext`` are left as they are (a constant identity block). Returns False if ``K`` is singular.
+    """
+    n_fb, nfs, no = fb.shape[0], f_cols.shape[0], o.shape[0]
+    nz = nfs + no
+    for r in range(u.shape[0]):
+        row_is_base = r < n_fb
+        source = M[fb[r]] if row_is_base else foot_J[foot_rows[r - n_fb]]
+        for j in range(u.shape[0]):
+            K[r, j] = source[u[j]]
+        for j in range(no):
+            RHS[r, nfs + j] = -source[o[j]]
+        if row_is_base:
+            for j in range(nfs):
+                RHS[r, j] = Jc[f_cols[j], fb[r]]
+            RHS[r, nz] = -h[fb[r]]
+        else:
+            for j in range(nfs):
+                RHS[r, j] = 0.0
+            RHS[r, nz] = foot_rhs[foot_rows[r - n_fb]]
+    if not lu_solve_in_place(K, RHS):
+        return False
+    for r in range(u.shape[0]):
+        for j in range(nz + 1):
+            T_ext[u[r], j] = RHS[r, j]
+    return True
+
+
+@numba.njit(cache=True)
+def acceleration_cost(task_J, task_w, task_rhs, H_vv_const, joints, posture_w, posture_rhs, H_vv, g_v):
+    """The cost in the accelerations, ``1/2 vdot^T H_vv vdot + g_v^T vdot``, into ``H_vv``, ``g_v``:
+    ``H_vv = const + sum_k w_k J_k^T J_k``, ``g_v = -sum_k w_k r_k J_k - w_post r_post`` (posture rows
+    on the ``joints``). Rows of weight 0 (tasks switched off) are skipped."""
+    nv = H_vv.shape[0]
+    for i in range(nv):
+        g_v[i] = 0.0
+        for j in range(nv):
+            H_vv[i, j] = H_vv_const[i, j]
+    for k in range(task_J.shape[0]):
+        w = task_w[k]
+        if w == 0.0:
+            continue
+        row = task_J[k]
+        for i in range(nv):
+            wi = w * row[i]
+            if wi != 0.0:
+                g_v[i] -= wi * task_rhs[k]
+                for j in range(nv):
+                    H_vv[i, j] += wi * row[j]
+    for j in range(joints.shape[0]):
+        g_v[joints[j]] -= posture_w[j] * posture_rhs[j]
+
+
+@numba.njit(cache=True)
+def _times_T(A, rows, T_ext, u, o, nfs, out):
+    """``out = A[rows] @ T_ext`` for ``T_ext``'s structure: dense rows ``u``, and rows ``o`` the unit
+    vectors of the columns ``nfs + j`` (``vdot_o = z[nfs:]``)."""
+    for i in range(rows.shape[0]):
+        a = A[rows[i]]
+        for c in range(out.shape[1]):
+            out[i, c] = 0.0
+        for r in range(u.shape[0]):
+            factor = a[u[r]]
+            if factor != 0.0:
+                Tr = T_ext[u[r]]
+                for c in range(out.shape[1]):
+                    out[i, c] += factor * Tr[c]
+        for j in range(o.shape[0]):
+            out[i, nfs + j] += a[o[j]]
+
+
+@numba.njit(cache=True)
+def reduced_problem(H_vv, g_v, M, h, Jc, T_ext, u, o, f_index, act_rows, H_const, force_gradient,
+                    force_sum_des, W, MT, H, g, A_tau, tau_offset):
+    """The QP in ``z`` from the cost and dynamics in ``vdot = T z + t``::
+
+        H = T^T H_vv T + H_const,  g = T^T (H_vv t + g_v) + force_gradient F_des (on the forces)
+        tau = A_tau z + tau_offset:  A_tau = M_a T - [J_a^T, 0],  tau_offset = M_a t + h_a
+
+    (``a``: the actuated rows ``act_rows``; ``J_a^T``: the stance points' Jacobian columns of
+    ``f_index``). ``W`` (nv x nz + 1) and ``MT`` (n_act x nz + 1) are scratch space."""
+    nfs, nz = f_index.shape[0], H.shape[0]
+    all_rows = np.arange(H_vv.shape[0])
+    _times_T(H_vv, all_rows, T_ext, u, o, nfs, W)  # W = H_vv [T t]
+    for a in range(nz):  # T^T W (upper triangle, mirrored: H is symmetric)
+        for c in range(a, nz + 1):
+            value = 0.0
+            for r in range(u.shape[0]):
+                value += T_ext[u[r], a] * W[u[r], c]
+            if a >= nfs:
+                value += W[o[a - nfs], c]
+            if c < nz:
+                H[a, c] = value + H_const[a, c]
+                H[c, a] = H[a, c]
+            else:
+                g[a] = value
+    for a in range(nz):  # + T^T g_v
+        value = 0.0
+        for r in range(u.shape[0]):
+            value += T_ext[u[r], a] * g_v[u[r]]
+        if a >= nfs:
+            value += g_v[o[a - nfs]]
+        g[a] += value
+    for a in range(nfs):
+        for k in range(3):
+            g[a] += force_gradient[a, k] * force_sum_des[k]
+    _times_T(M, act_rows, T_ext, u, o, nfs, MT)
+    for i in range(act_rows.shape[0]):
+        for a in range(nz):
+            A_tau[i, a] = MT[i, a]
+        for a in range(nfs):
+            A_tau[i, a] -= Jc[f_index[a], act_rows[i]]
+        tau_offset[i] = MT[i, nz] + h[act_rows[i]]
+
+
+@numba.njit(cache=True)
+def torque_and_limit_bounds(tau_offset, tau_limits, tau_start, z_limited, j_limited, q_joints, v_joints,
+                            horizon, scale, limit_upper, limit_lower, bu, bl):
+    """Bounds of the torque rows, ``-lim - tau_offset <= A_tau z <= lim - tau_offset`` (from row
+    ``tau_start``), and of the limited joints' accelerations ``z[z_limited]``: ``vdot <= 2 (q_max - q
+    - h v) / h^2`` and likewise below (``scale = 2 / h^2``; the lower bound never above the upper)."""
+    for i in range(tau_offset.shape[0]):
+        bu[tau_start + i] = tau_limits[i] - tau_offset[i]
+        bl[tau_start + i] = -tau_limits[i] - tau_offset[i]
+    for k in range(z_limited.shape[0]):
+        j = j_limited[k]
+        drift = (q_joints[j] + horizon * v_joints[j]) * scale
+        upper = limit_upper[k] - drift
+        bu[z_limited[k]] = upper
+        bl[z_limited[k]] = min(limit_lower[k] - drift, upper)
+
+
+@numba.njit(cache=True)
+def recover_solution(z, T_ext, u, o, f_index, A_tau, tau_offset, actuator_of_row, forces, vdot, tau) -> bool:
+    """From the QP's solution ``z``: the contact forces (zero for the swinging feet), ``vdot = T z + t``
+    and the torques ``A_tau z + tau_offset`` (row ``i`` is actuator ``actuator_of_row[i]``'s). False
+    if ``z`` is not finite."""
+    nfs, nz = f_index.shape[0], z.shape[0]
+    for a in range(nz):
+        if not np.isfinite(z[a]):
+            return False
+    forces[:] = 0.0
+    for a in range(nfs):
+        forces[f_index[a]] = z[a]
+    for r in range(u.shape[0]):
+        value = T_ext[u[r], nz]
+        for a in range(nz):
+            value += T_ext[u[r], a] * z[a]
+        vdot[u[r]] = value
+    for j in range(o.shape[0]):
+        vdot[o[j]] = z[nfs + j]
+    for i in range(tau_offset.shape[0]):
+        value = tau_offset[i]
+        for a in range(nz):
+            value += A_tau[i, a] * z[a]
+        tau[actuator_of_row[i]] = value
+    return True
