@@ -1,13 +1,10 @@
-"""One evaluation of the model per measured state (MeasuredKinematics) and the controller's
-single-threaded BLAS scope."""
+"""One evaluation of the model per measured state (MeasuredKinematics)."""
 
 import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
-from threadpoolctl import ThreadpoolController
 
 import dcm_drake
-from dcm_drake.control.qp import SingleThreadedBlas
 from dcm_drake.robot import build_plant, standing_positions
 from dcm_drake.systems.centroidal import CentroidalStateEstimator, MeasuredKinematics
 
@@ -75,19 +72,6 @@ def test_walking_diagram_evaluates_the_model_once_per_state():
     for name in ("com", "com_velocity", "dcm"):
         diagram.GetOutputPort(name).Eval(context)
     assert len(calls) == 1
-
-
-def test_single_threaded_blas_is_scoped():
-    blas = ThreadpoolController().select(user_api="blas").lib_controllers
-    if not blas:
-        pytest.skip("numpy's BLAS is not visible to threadpoolctl")
-    before = [library.num_threads for library in blas]
-    scope = SingleThreadedBlas()
-    with scope:
-        assert all(library.num_threads == 1 for library in blas)
-    with scope:  # reusable
-        pass
-    assert [library.num_threads for library in blas] == before
 
 
 def test_controller_force_demand_is_the_observer_formula():

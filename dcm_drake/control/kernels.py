@@ -13,6 +13,8 @@ use the controller compiles it (a few seconds), later ones load it.
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -199,7 +201,7 @@ def torque_and_limit_bounds(tau_offset, tau_limits, tau_start, z_limited, j_limi
 def recover_solution(z, T_ext, u, o, f_index, A_tau, tau_offset, actuator_of_row, forces, vdot, tau) -> bool:
     """From the QP's solution ``z``: the contact forces (zero for the swinging feet), ``vdot = T z + t``
     and the torques ``A_tau z + tau_offset`` (row ``i`` is actuator ``actuator_of_row[i]``'s). False
-    if ``z`` is not finite."""
+    if ``z`` or the torques are not finite."""
     nfs, nz = f_index.shape[0], z.shape[0]
     for a in range(nz):
         if not np.isfinite(z[a]):
@@ -218,5 +220,67 @@ def recover_solution(z, T_ext, u, o, f_index, A_tau, tau_offset, actuator_of_row
         value = tau_offset[i]
         for a in range(nz):
             value += A_tau[i, a] * z[a]
+        if not np.isfinite(value):
+            return False
         tau[actuator_of_row[i]] = value
     return True
+
+
+@numba.njit(cache=True)
+def all_finite(*arrays) -> bool:
+    """True if no element of any of the (1-D) arrays is NaN or infinite."""
+    for array in arrays:
+        for value in array:
+            if not np.isfinite(value):
+                return False
+    return True
+
+
+# ---------------------------------------------------------------------------------------------
+# Task-space helpers (compiled for the same reason: each runs several times a tick on 3 x 3s).
+
+@numba.njit(cache=True)
+def rotation_log(R) -> np.ndarray:
+    """Rotation vector (axis * angle, angle in [0, pi]) of the rotation matrix R."""
+    vx, vy, vz = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
+    angle = math.acos(min(max(0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0), -1.0), 1.0))
+    if angle < 1e-6:
+        return np.array([0.5 * vx, 0.5 * vy, 0.5 * vz])
+    if math.pi - angle < 1e-4:
+        # Near pi: the axis from the symmetric part (the skew part vanishes there).
+        k = 0
+        for i in range(1, 3):
+            if R[i, i] > R[k, k]:
+                k = i
+        scale = 1.0 / math.sqrt(max(0.5 * (R[k, k] + 1.0), 1e-300))
+        axis = np.empty(3)
+        for i in range(3):
+            axis[i] = 0.5 * (R[k, i] + (1.0 if i == k else 0.0)) * scale
+        if vx * axis[0] + vy * axis[1] + vz * axis[2] < 0:
+            axis = -axis
+        return angle * axis / math.sqrt(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2)
+    scale = angle / (2.0 * math.sin(angle))
+    return np.array([scale * vx, scale * vy, scale * vz])
+
+
+@numba.njit(cache=True)
+def orientation_pd(R, w, R_des, kp, kd) -> np.ndarray:
+    """Desired angular acceleration (world) [rad/s^2]: ``kp log(R_des R^T) - kd w``."""
+    E = np.empty((3, 3))  # R_des R^T (numba's @ on matrices needs SciPy's BLAS)
+    for i in range(3):
+        for j in range(3):
+            E[i, j] = R_des[i, 0] * R[j, 0] + R_des[i, 1] * R[j, 1] + R_des[i, 2] * R[j, 2]
+    return kp * rotation_log(E) - kd * w
+
+
+@numba.njit(cache=True)
+def quaternion_rotation(q) -> np.ndarray:
+    """The rotation matrix of the unit quaternion ``q = [w, x, y, z]`` (normalised first, as Drake's
+    floating joint does)."""
+    n = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
+    w, x, y, z = q[0] / n, q[1] / n, q[2] / n, q[3] / n
+    return np.array([
+        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+        [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
+        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+    ])

@@ -36,49 +36,20 @@ from dataclasses import dataclass
 
 import daqp
 import numpy as np
-from threadpoolctl import ThreadpoolController
 
-from dcm_drake.control.kernels import (
+from dcm_drake.control.kernels import (  # noqa: F401 (orientation_pd, rotation_log: this module's API)
     acceleration_cost,
     eliminate_constrained,
+    orientation_pd,
     recover_solution,
     reduced_problem,
+    rotation_log,
     torque_and_limit_bounds,
 )
 
 #: DAQP's infinity: bounds at +-INF are never activated.
 INF = 1e30
 _NO_INDEX, _NO_VALUE = np.zeros(0, dtype=np.int64), np.zeros(0)  # (no joint limits)
-
-
-class SingleThreadedBlas:
-    """A reusable context manager: numpy's BLAS/LAPACK on one thread inside it.
-
-    The whole-body QP's matrices are tiny (tens of rows): a multithreaded BLAS spends more on
-    waking its threads than it saves (``np.linalg.solve`` of the reduction took 44 us with
-    OpenBLAS's threads, 17 us with one), and its spinning threads take the cores the simulation
-    runs on. Limiting the thread count around the controller's update only (threadpoolctl,
-    at a few microseconds a tick) leaves the user's process-wide setting alone everywhere else;
-    ``OPENBLAS_NUM_THREADS=1`` etc. in the environment make it a no-op.
-    """
-
-    def __init__(self):
-        self._libraries = ThreadpoolController().select(user_api="blas").lib_controllers
-        self._saved = []
-
-    def __enter__(self):
-        for library in self._libraries:
-            threads = library.num_threads
-            if threads != 1:
-                self._saved.append((library, threads))
-                library.set_num_threads(1)
-        return self
-
-    def __exit__(self, *exc):
-        while self._saved:
-            library, threads = self._saved.pop()
-            library.set_num_threads(threads)
-        return False
 
 
 def _as_slice(indices):
@@ -411,32 +382,3 @@ def rpy_to_rotation(rpy) -> np.ndarray:
         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
         [-sp, cp * sr, cp * cr],
     ])
-
-
-def rotation_log(R: np.ndarray) -> np.ndarray:
-    """Rotation vector (axis * angle, angle in [0, pi]) of the rotation matrix R."""
-    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
-    vx, vy, vz = r21 - r12, r02 - r20, r10 - r01
-    cos_angle = min(max(0.5 * (r00 + r11 + r22 - 1.0), -1.0), 1.0)
-    angle = math.acos(cos_angle)
-    if angle < 1e-6:
-        return np.array([0.5 * vx, 0.5 * vy, 0.5 * vz])
-    if math.pi - angle < 1e-4:
-        # Near pi: axis from the symmetric part (the skew part vanishes there).
-        B = 0.5 * (np.asarray(R) + np.eye(3))
-        k = int(np.argmax(np.diag(B)))
-        axis = B[k] / math.sqrt(max(B[k, k], 1e-300))
-        if vx * axis[0] + vy * axis[1] + vz * axis[2] < 0:
-            axis = -axis
-        return angle * axis / np.linalg.norm(axis)
-    scale = angle / (2.0 * math.sin(angle))
-    return np.array([scale * vx, scale * vy, scale * vz])
-
-
-def orientation_pd(R: np.ndarray, w: np.ndarray, R_des: np.ndarray, kp: float, kd: float,
-                   w_des=None) -> np.ndarray:
-    """Desired angular acceleration (world): kp log(R_des R^T) + kd (w_des - w)."""
-    error = rotation_log(R_des @ R.T)
-    error *= kp
-    error -= kd * (w if w_des is None else w - w_des)
-    return error

@@ -17,7 +17,8 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dcm_drake.control.qp import ContactSurface, SingleThreadedBlas, WholeBodyQp, orientation_pd, rpy_to_rotation
+from dcm_drake.control.kernels import all_finite, quaternion_rotation
+from dcm_drake.control.qp import ContactSurface, WholeBodyQp, orientation_pd, rpy_to_rotation
 from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.method.walking_plan import SIDES
 from dcm_drake.robot import RobotInfo, robot_info
@@ -276,10 +277,11 @@ class WholeBodyController(LeafSystem):
         self._swing_yaw = [(None, None)] * len(SIDES)  # per foot: (yaw, its level-sole rotation)
         self._pelvis_rows = self._pelvis_is_world_velocity_base(fb)
         self._base_linear = slice(int(fb[3]), int(fb[3]) + 3)
+        start = pelvis.floating_positions_start()
+        self._pelvis_quaternion = slice(start, start + 4)  # [w, x, y, z] (checked by the call above)
         self._kinematics.invalidate()  # (the check above set states in the shared context)
         # F_des = (m / b^2)(com - vrp_cmd) - m g_vec - F_hat: the constant factor and term.
         self._force_gain, self._weight_force = self._mass / params.b**2, -self._mass * self._g_vec
-        self._blas = SingleThreadedBlas()
         # An upper-body frame of a body on a revolute joint directly on the base: its angular
         # Jacobian row block is the base's plus the joint axis (in world) in the joint's column,
         # computed without queries (``None``: general Jacobian queries each tick).
@@ -347,17 +349,13 @@ class WholeBodyController(LeafSystem):
         rpy = self._rpy_port.Eval(context) if self._rpy_port.HasValue(context) else self._zero3
 
         result = None
-        # One sum per input: NaN/inf anywhere makes it non-finite.
-        if math.isfinite(x.sum() + vrp.sum() + perturbation.sum() + foot_refs.sum() + rpy.sum()
-                         + contact_state.sum()):
-            with self._blas:  # tiny matrices: BLAS threads cost more than they save
-                result = self.solve_qp(x, vrp, perturbation, contact_state > 0.5, foot_refs, rpy)
+        if all_finite(x, vrp, perturbation, foot_refs, rpy, contact_state):
+            result = self.solve_qp(x, vrp, perturbation, contact_state > 0.5, foot_refs, rpy)
         self.last_result = result
-        if result is not None and result.success and math.isfinite(result.tau.sum()):
+        if result is not None and result.success:  # (success: finite torques and forces)
             # Safety only: the QP already keeps |tau| <= torque_limit_fraction * limit.
-            tau = np.minimum(np.maximum(result.tau, -self._tau_limits), self._tau_limits)
-            discrete_state.get_mutable_vector(self._tau_index).SetFromVector(tau)
-            discrete_state.get_mutable_vector(self._force_index).SetFromVector(result.force_sum)
+            discrete_state.set_value(self._tau_index, np.clip(result.tau, -self._tau_limits, self._tau_limits))
+            discrete_state.set_value(self._force_index, result.force_sum)
         else:
             previous = context.get_discrete_state(self._tau_index).value()
             tau = np.where(np.isfinite(previous), previous, 0.0) * self._params.fallback_decay
@@ -421,7 +419,10 @@ class WholeBodyController(LeafSystem):
         bias = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._zero3, W, W).rotational()
         expected = np.zeros_like(J)
         expected[:, fb] = np.eye(6)
-        ok = np.allclose(J, expected, atol=1e-12) and np.allclose(bias, 0.0, atol=1e-12)
+        start = self._pelvis.floating_positions_start()
+        R = plant.EvalBodyPoseInWorld(ctx, self._pelvis).rotation().matrix()
+        ok = (np.allclose(J, expected, atol=1e-12) and np.allclose(bias, 0.0, atol=1e-12)
+              and np.allclose(quaternion_rotation(x[start:start + 4]), R, atol=1e-12))
         plant.SetDefaultContext(ctx)
         return ok
 
@@ -459,7 +460,7 @@ class WholeBodyController(LeafSystem):
             self._R_des, self._rpy_cached = rpy_to_rotation(rpy_ref), rpy_key
         R_des = self._R_des
         if self._pelvis_rows:
-            R_pelvis = plant.EvalBodyPoseInWorld(ctx, self._pelvis).rotation().matrix()
+            R_pelvis = quaternion_rotation(x[self._pelvis_quaternion])
             task_rhs[0:3] = orientation_pd(R_pelvis, v[0:3], R_des, p.pelvis_kp, p.pelvis_kd)
         else:
             self._frame_orientation_task(self._pelvis.body_frame(), 0, v, R_des, p.pelvis_kp, p.pelvis_kd)
