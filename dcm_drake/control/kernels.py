@@ -240,6 +240,16 @@ def all_finite(*arrays) -> bool:
 # Task-space helpers (compiled for the same reason: each runs several times a tick on 3 x 3s).
 
 @numba.njit(cache=True)
+def _mat3(A, B):
+    """A B of 3 x 3 matrices (numba's @ on matrices needs SciPy's BLAS)."""
+    C = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            C[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
+    return C
+
+
+@numba.njit(cache=True)
 def rotation_log(R) -> np.ndarray:
     """Rotation vector (axis * angle, angle in [0, pi]) of the rotation matrix R."""
     vx, vy, vz = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
@@ -266,11 +276,7 @@ def rotation_log(R) -> np.ndarray:
 @numba.njit(cache=True)
 def orientation_pd(R, w, R_des, kp, kd) -> np.ndarray:
     """Desired angular acceleration (world) [rad/s^2]: ``kp log(R_des R^T) - kd w``."""
-    E = np.empty((3, 3))  # R_des R^T (numba's @ on matrices needs SciPy's BLAS)
-    for i in range(3):
-        for j in range(3):
-            E[i, j] = R_des[i, 0] * R[j, 0] + R_des[i, 1] * R[j, 1] + R_des[i, 2] * R[j, 2]
-    return kp * rotation_log(E) - kd * w
+    return kp * rotation_log(_mat3(R_des, R.T)) - kd * w
 
 
 @numba.njit(cache=True)
@@ -284,3 +290,24 @@ def quaternion_rotation(q) -> np.ndarray:
         [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
         [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
     ])
+
+
+@numba.njit(cache=True)
+def revolute_child_rotation(R_WP, R_PF, axis_F, angle, R_BM):
+    """``(R_WB, a_W)`` of a body B on a revolute joint on body P: ``R_WB = R_WP R_PF R_FM R_BM^T``,
+    ``R_FM`` the rotation by ``angle`` about the unit ``axis_F`` (Rodrigues), and the axis in world
+    ``a_W = R_WP R_PF axis_F``."""
+    kx, ky, kz = axis_F[0], axis_F[1], axis_F[2]
+    s, c = math.sin(angle), math.cos(angle)
+    v = 1.0 - c
+    R_FM = np.array([
+        [c + kx * kx * v, kx * ky * v - kz * s, kx * kz * v + ky * s],
+        [ky * kx * v + kz * s, c + ky * ky * v, ky * kz * v - kx * s],
+        [kz * kx * v - ky * s, kz * ky * v + kx * s, c + kz * kz * v],
+    ])
+    R_WF = _mat3(R_WP, R_PF)
+    R_WB = _mat3(_mat3(R_WF, R_FM), R_BM.T)
+    a_W = np.empty(3)
+    for i in range(3):
+        a_W[i] = R_WF[i, 0] * kx + R_WF[i, 1] * ky + R_WF[i, 2] * kz
+    return R_WB, a_W

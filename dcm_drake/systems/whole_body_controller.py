@@ -17,7 +17,7 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dcm_drake.control.kernels import all_finite, quaternion_rotation
+from dcm_drake.control.kernels import all_finite, quaternion_rotation, revolute_child_rotation
 from dcm_drake.control.qp import ContactSurface, WholeBodyQp, orientation_pd, rpy_to_rotation
 from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.method.walking_plan import SIDES
@@ -118,6 +118,22 @@ class WholeBodyControllerParams:
         if int(self.max_iterations) != self.max_iterations or self.max_iterations < 1:
             raise ValueError(f"WholeBodyControllerParams.max_iterations must be a positive "
                              f"integer, got {self.max_iterations}")
+
+
+@dataclass(frozen=True)
+class _RevoluteOnBase:
+    """A body on a revolute joint directly on the base: its rotation from the base's and the joint
+    angle, ``R_WB = R_WP R_PF R_FM(q) R_BM^T``, without a Drake query (a tick's dearest one)."""
+
+    q_index: int
+    v_index: int
+    R_PF: np.ndarray  # the joint's frame on the base (parent), in the base's frame
+    axis_F: np.ndarray  # its axis, in that frame
+    R_BM: np.ndarray  # the joint's frame on the body (child), in the body's frame
+
+    def rotation_and_axis(self, R_WP, angle):
+        """``(R_WB, axis in world)`` for the base's rotation ``R_WP`` and the joint ``angle``."""
+        return revolute_child_rotation(R_WP, self.R_PF, self.axis_F, angle, self.R_BM)
 
 
 class WholeBodyController(LeafSystem):
@@ -389,8 +405,8 @@ class WholeBodyController(LeafSystem):
         return weights
 
     def _joint_on_base(self, frame, fb):
-        """``(joint, velocity index, axis in the base's frame)`` if ``frame`` is the body frame of a body
-        on a revolute joint directly on the (world-velocity) base, else None."""
+        """A :class:`_RevoluteOnBase` if ``frame`` is the body frame of a body on a revolute joint
+        directly on the (world-velocity) base, else None."""
         plant, body = self._plant, frame.body()
         if not (self._pelvis_rows and frame.index() == body.body_frame().index()):
             return None
@@ -398,10 +414,26 @@ class WholeBodyController(LeafSystem):
             joint = plant.get_joint(i)
             if (joint.child_body().index() == body.index() and joint.type_name() == "revolute"
                     and joint.parent_body().index() == self._pelvis.index()):
-                # The axis in the base's frame: the joint frame on the base is fixed in it.
-                R_PF = joint.frame_on_parent().GetFixedPoseInBodyFrame().rotation().matrix()
-                return joint, joint.velocity_start(), R_PF @ np.asarray(joint.revolute_axis(), dtype=float)
+                return self._checked(_RevoluteOnBase(
+                    joint.position_start(), joint.velocity_start(),
+                    joint.frame_on_parent().GetFixedPoseInBodyFrame().rotation().matrix(),
+                    np.asarray(joint.revolute_axis(), dtype=float),
+                    joint.frame_on_child().GetFixedPoseInBodyFrame().rotation().matrix()), body)
         return None
+
+    def _checked(self, joint, body):
+        """``joint`` if its rotation chain gives Drake's pose of ``body`` at a random state, else None."""
+        plant, ctx = self._plant, self._ctx
+        rng = np.random.default_rng(1)
+        x = np.r_[plant.GetPositions(ctx) + 0.3 * rng.standard_normal(self._nq), np.zeros(self._nv)]
+        start = self._pelvis.floating_positions_start()
+        x[start:start + 4] /= np.linalg.norm(x[start:start + 4])
+        plant.SetPositionsAndVelocities(ctx, x)
+        R_expected = plant.EvalBodyPoseInWorld(ctx, body).rotation().matrix()
+        R, _ = joint.rotation_and_axis(quaternion_rotation(x[start:start + 4]), x[joint.q_index])
+        plant.SetDefaultContext(ctx)
+        self._kinematics.invalidate()
+        return joint if np.allclose(R, R_expected, atol=1e-12) else None
 
     def _pelvis_is_world_velocity_base(self, fb) -> bool:
         """True if the pelvis angular velocity is v[fb[:3]] (world frame) with zero bias and its
@@ -444,13 +476,12 @@ class WholeBodyController(LeafSystem):
         h = plant.CalcBiasTerm(ctx)
         h -= plant.CalcGravityGeneralizedForces(ctx)
         h += self._damping * v
-        if perturbation is not zero3 and perturbation.any():  # F_hat on the floating base, at the pelvis origin
-            if self._pelvis_rows:  # its generalised force is F_hat itself, on the base's linear rows
-                h[self._base_linear] -= perturbation
-            else:
-                J_pelvis = plant.CalcJacobianTranslationalVelocity(
-                    ctx, kV, self._pelvis.body_frame(), zero3, W, W)
-                h -= J_pelvis.T @ perturbation
+        # F_hat on the floating base, at the pelvis origin.
+        if self._pelvis_rows:  # its generalised force is F_hat itself, on the base's linear rows
+            h[self._base_linear] -= perturbation
+        elif perturbation is not zero3 and perturbation.any():
+            J_pelvis = plant.CalcJacobianTranslationalVelocity(ctx, kV, self._pelvis.body_frame(), zero3, W, W)
+            h -= J_pelvis.T @ perturbation
         com = self._kinematics.com(x)
 
         task_J, task_rhs, task_w = self._task_J, self._task_rhs, self._task_w
@@ -469,13 +500,12 @@ class WholeBodyController(LeafSystem):
             if self._upper_joints[k] is None:
                 self._frame_orientation_task(frame, row, v, R_des, p.torso_kp, p.torso_kd)
                 continue
-            joint, v_index, axis_P = self._upper_joints[k]
+            joint = self._upper_joints[k]
             # w_upper = w_base + a qd (a: joint axis in world); bias = w_base x a qd.
-            a = R_pelvis @ axis_P
+            R, a = joint.rotation_and_axis(R_pelvis, x[joint.q_index])
             w_pelvis = v[0:3]
-            qd = v[v_index]
-            task_J[row:row + 3, v_index] = a
-            R = plant.EvalBodyPoseInWorld(ctx, frame.body()).rotation().matrix()
+            qd = v[joint.v_index]
+            task_J[row:row + 3, joint.v_index] = a
             a_qd = a * qd
             rhs = orientation_pd(R, w_pelvis + a_qd, R_des, p.torso_kp, p.torso_kd)
             wx, wy, wz = w_pelvis.tolist()
