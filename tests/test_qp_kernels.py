@@ -137,3 +137,42 @@ def test_all_finite():
     assert kernels.all_finite(np.zeros(3), np.ones(5))
     assert not kernels.all_finite(np.zeros(3), np.array([1.0, np.inf]))
     assert not kernels.all_finite(np.array([np.nan]), np.ones(2))
+
+
+def test_foot_and_posture_rows_are_the_pd_laws():
+    rng = np.random.default_rng(7)
+    nv = 9
+    J, bias, v = rng.standard_normal((6, nv)), rng.standard_normal(6), rng.standard_normal(nv)
+    foot_J, foot_rhs = np.zeros((6, nv)), np.zeros(6)
+    kernels.stance_foot_rows(J, bias, v, 10.0, foot_J, foot_rhs)
+    np.testing.assert_array_equal(foot_J, J)
+    np.testing.assert_allclose(foot_rhs, -10.0 * J @ v - bias, atol=1e-12)
+
+    p_W, ref = rng.standard_normal(3), rng.standard_normal(10)
+    R_W, R_level = RotationMatrix.MakeZRotation(0.3).matrix(), RotationMatrix.MakeZRotation(0.5).matrix()
+    task_J, task_rhs = np.zeros((6, nv)), np.zeros(6)
+    kernels.swing_foot_rows(J, bias, v, p_W, R_W, ref, R_level, 400.0, 40.0, 300.0, 30.0, foot_J, task_J, task_rhs)
+    V = J @ v
+    np.testing.assert_array_equal(task_J, J)
+    np.testing.assert_allclose(task_rhs[:3], 300.0 * np.array([0, 0, 0.2]) - 30.0 * V[:3] - bias[:3], atol=1e-12)
+    np.testing.assert_allclose(task_rhs[3:], ref[6:9] + 400.0 * (ref[:3] - p_W) + 40.0 * (ref[3:6] - V[3:]) - bias[3:],
+                               atol=1e-12)
+
+    x = rng.standard_normal(20)
+    q_index, v_index, q_nominal = np.array([3, 5, 7]), np.array([12, 14, 16]), rng.standard_normal(3)
+    q, qd, rhs = np.zeros(3), np.zeros(3), np.zeros(3)
+    kernels.posture_rows(x, q_index, v_index, q_nominal, 50.0, 14.0, q, qd, rhs)
+    np.testing.assert_array_equal(q, x[q_index])
+    np.testing.assert_array_equal(qd, x[v_index])
+    np.testing.assert_allclose(rhs, 50.0 * (q_nominal - x[q_index]) - 14.0 * x[v_index], atol=1e-12)
+
+
+def test_revolute_child_rotation_is_the_joint_chain():
+    R_WP = RotationMatrix.MakeXRotation(0.4).matrix()
+    R_PF, R_BM = RotationMatrix.MakeYRotation(0.2).matrix(), RotationMatrix.MakeZRotation(-0.7).matrix()
+    axis = np.array([0.0, 0.6, 0.8])
+    R_WB, a_W = kernels.revolute_child_rotation(R_WP, R_PF, axis, 0.9, R_BM)
+    from pydrake.common.eigen_geometry import AngleAxis
+    R_FM = RotationMatrix(AngleAxis(0.9, axis)).matrix()
+    np.testing.assert_allclose(R_WB, R_WP @ R_PF @ R_FM @ R_BM.T, atol=1e-12)
+    np.testing.assert_allclose(a_W, R_WP @ R_PF @ axis, atol=1e-12)

@@ -311,3 +311,50 @@ def revolute_child_rotation(R_WP, R_PF, axis_F, angle, R_BM):
     for i in range(3):
         a_W[i] = R_WF[i, 0] * kx + R_WF[i, 1] * ky + R_WF[i, 2] * kz
     return R_WB, a_W
+
+
+# ---------------------------------------------------------------------------------------------
+# The controller's task rows (dcm_drake.systems.whole_body_controller), from Drake's queries.
+
+@numba.njit(cache=True)
+def _spatial_velocity(J, v):
+    V = np.zeros(6)
+    for r in range(6):
+        for j in range(v.shape[0]):
+            V[r] += J[r, j] * v[j]
+    return V
+
+
+@numba.njit(cache=True)
+def stance_foot_rows(J, bias, v, kd, foot_J_rows, foot_rhs_rows):
+    """A stance sole's no-slip rows ``J vdot = -kd J v - Jdot v``: ``J`` (its spatial Jacobian,
+    [angular; linear]) into ``foot_J_rows``, the right-hand side into ``foot_rhs_rows``."""
+    V = _spatial_velocity(J, v)
+    foot_J_rows[:, :] = J
+    for r in range(6):
+        foot_rhs_rows[r] = -kd * V[r] - bias[r]
+
+
+@numba.njit(cache=True)
+def swing_foot_rows(J, bias, v, p_W, R_W, ref, R_level, kp, kd, rot_kp, rot_kd, foot_J_rows, task_J_rows,
+                    task_rhs_rows):
+    """A swinging sole's task rows ``J vdot = a_des - Jdot v``: the PD + feed-forward of its reference
+    ``ref = [p, v, a, yaw]`` (position) and of ``R_level`` (orientation) at its pose ``(p_W, R_W)``."""
+    V = _spatial_velocity(J, v)
+    foot_J_rows[:, :] = J
+    task_J_rows[:, :] = J
+    a_ang = orientation_pd(R_W, V[:3], R_level, rot_kp, rot_kd)
+    for r in range(3):
+        task_rhs_rows[r] = a_ang[r] - bias[r]
+        a_lin = ref[6 + r] + kp * (ref[r] - p_W[r]) + kd * (ref[3 + r] - V[3 + r])
+        task_rhs_rows[3 + r] = a_lin - bias[3 + r]
+
+
+@numba.njit(cache=True)
+def posture_rows(x, q_index, v_index, q_nominal, kp, kd, q_joints, v_joints, rhs):
+    """The joints' positions and velocities from the state ``x`` (into ``q_joints``, ``v_joints``) and
+    their posture targets ``kp (q_nominal - q) - kd v`` (into ``rhs``)."""
+    for j in range(q_index.shape[0]):
+        q, qd = x[q_index[j]], x[v_index[j]]
+        q_joints[j], v_joints[j] = q, qd
+        rhs[j] = kp * (q_nominal[j] - q) - kd * qd

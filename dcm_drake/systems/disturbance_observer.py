@@ -85,7 +85,7 @@ class DisturbanceObserver(LeafSystem):
 
     def _store(self, discrete_state, f_hat, p_hat, t):
         discrete_state.set_value(self._f_index, f_hat)
-        discrete_state.set_value(self._p_index, np.r_[p_hat, 1.0, t])
+        discrete_state.set_value(self._p_index, np.array([p_hat[0], p_hat[1], p_hat[2], 1.0, t]))
 
     def _initialise(self, context, discrete_state):
         p_hat = initial_momentum(self._mass, self._velocity.Eval(context))

@@ -17,7 +17,14 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dcm_drake.control.kernels import all_finite, quaternion_rotation, revolute_child_rotation
+from dcm_drake.control.kernels import (
+    all_finite,
+    posture_rows,
+    quaternion_rotation,
+    revolute_child_rotation,
+    stance_foot_rows,
+    swing_foot_rows,
+)
 from dcm_drake.control.qp import ContactSurface, WholeBodyQp, orientation_pd, rpy_to_rotation
 from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.method.walking_plan import SIDES
@@ -279,6 +286,9 @@ class WholeBodyController(LeafSystem):
             limit_horizon_s=p.joint_limit_horizon_s or 1.0,
         )
         nc = self.qp.nc
+        # The joints' state and posture targets (posture_rows), in the QP's joint order.
+        self._v_joint_index = nq + self.qp.joints  # (their velocities' indices in the state)
+        self._q_joints, self._v_joints, self._posture_rhs = (np.zeros(len(self.qp.joints)) for _ in range(3))
         self._Jc = np.zeros((3 * nc, nv))
         self._foot_J = np.zeros((6 * len(SIDES), nv))
         self._foot_rhs = np.zeros(6 * len(SIDES))
@@ -527,32 +537,26 @@ class WholeBodyController(LeafSystem):
             k += n
             J = plant.CalcJacobianSpatialVelocity(ctx, kV, sole, zero3, W, W)
             bias = plant.CalcBiasSpatialAcceleration(ctx, kV, sole, zero3, W, W).get_coeffs()
-            V = J @ v
             r0 = 6 * i
-            foot_J[r0:r0 + 6] = J
             t0_ = self._feet_row0 + r0
             if contact[i]:
-                foot_rhs[r0:r0 + 6] = -p.stance_kd * V - bias
+                stance_foot_rows(J, bias, v, p.stance_kd, foot_J[r0:r0 + 6], foot_rhs[r0:r0 + 6])
                 task_w[t0_:t0_ + 6] = 0.0
             else:
                 X = sole.CalcPoseInWorld(ctx)
                 ref = foot_refs[10 * i:10 * i + 10]
-                a_lin = ref[6:9] + p.swing_kp * (ref[0:3] - X.translation()) \
-                    + p.swing_kd * (ref[3:6] - V[3:])
-                a_ang = orientation_pd(X.rotation().matrix(), V[:3], self._level_sole(i, ref[9]),
-                                       p.swing_rot_kp, p.swing_rot_kd)
-                task_J[t0_:t0_ + 6] = J
-                task_rhs[t0_:t0_ + 3] = a_ang - bias[:3]
-                task_rhs[t0_ + 3:t0_ + 6] = a_lin - bias[3:]
+                swing_foot_rows(J, bias, v, X.translation(), X.rotation().matrix(), ref, self._level_sole(i, ref[9]),
+                                p.swing_kp, p.swing_kd, p.swing_rot_kp, p.swing_rot_kd, foot_J[r0:r0 + 6],
+                                task_J[t0_:t0_ + 6], task_rhs[t0_:t0_ + 6])
                 task_w[t0_:t0_ + 6] = p.swing_weight
 
-        posture_rhs = p.posture_kp * (self._q_nominal - x[self._q_index]) \
-            - p.posture_kd * v[self.qp.joints]
+        q_joints, v_joints, posture_rhs = self._q_joints, self._v_joints, self._posture_rhs
+        posture_rows(x, self._q_index, self._v_joint_index, self._q_nominal, p.posture_kp, p.posture_kd,
+                     q_joints, v_joints, posture_rhs)
         F_des = self.desired_contact_force(com, vrp_cmd, perturbation)
         t1 = time.perf_counter()
         result = self.qp.solve(M, h, Jc, contact, foot_J, foot_rhs,
-                               task_J, task_rhs, task_w, posture_rhs, F_des,
-                               x[self._q_index], v[self.qp.joints])
+                               task_J, task_rhs, task_w, posture_rhs, F_des, q_joints, v_joints)
         if self.timings is not None:
             self.timings.append((t1 - t0, self.qp.t_assembly, self.qp.t_solve))
         return result
