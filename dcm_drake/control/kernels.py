@@ -8,7 +8,7 @@ ticks (``np.linalg.solve`` alone: 14 us in a loop, 60 us a tick in ``stand``). O
 function with a few kilobytes of code does it all (measured in the issue-11 note).
 
 ``cache=True`` keeps the compiled code next to this file (``__pycache__``): the first process to
-use the controller compiles it (a few seconds), later ones load it.
+import this module compiles it (about ten seconds), later ones load it (a fraction of a second).
 """
 
 from __future__ import annotations
@@ -17,9 +17,16 @@ import math
 
 import numba
 import numpy as np
+from numba.types import Array, Tuple, boolean, float64, int64, void
+
+# The kernels are compiled when this module is imported (or loaded from the cache), for arrays of
+# any layout, so a first call in the middle of a simulation (the first swing) costs nothing extra.
+# What a kernel only reads may be a read-only array (Drake returns some), what it writes may not.
+VEC, MAT = float64[:], float64[:, :]
+VEC_IN, MAT_IN, IDX = (Array(t, n, "A", readonly=True) for t, n in ((float64, 1), (float64, 2), (int64, 1)))
 
 
-@numba.njit(cache=True)
+@numba.njit(boolean(MAT, MAT), cache=True)
 def lu_solve_in_place(K, B) -> bool:
     """Solves ``K X = B`` by LU with partial pivoting, overwriting ``K`` (by its factors) and ``B``
     (by ``X``). Returns False, leaving both half-done, if ``K`` is singular (a zero pivot)."""
@@ -54,7 +61,7 @@ def lu_solve_in_place(K, B) -> bool:
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(boolean(MAT_IN, VEC_IN, MAT_IN, MAT_IN, VEC_IN, IDX, IDX, IDX, IDX, IDX, MAT, MAT, MAT), cache=True)
 def eliminate_constrained(M, h, Jc, foot_J, foot_rhs, fb, foot_rows, u, o, f_cols, K, RHS, T_ext) -> bool:
     """The rows ``u`` of ``T_ext = [T t]`` (``vdot = T z + t``, ``z = [f_stance, vdot_o]``) from the
     equality constraints, solved exactly (see :mod:`dcm_drake.control.qp`)::
@@ -93,7 +100,7 @@ def eliminate_constrained(M, h, Jc, foot_J, foot_rhs, fb, foot_rows, u, o, f_col
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(void(MAT_IN, VEC_IN, VEC_IN, MAT_IN, IDX, VEC_IN, VEC_IN, MAT, VEC), cache=True)
 def acceleration_cost(task_J, task_w, task_rhs, H_vv_const, joints, posture_w, posture_rhs, H_vv, g_v):
     """The cost in the accelerations, ``1/2 vdot^T H_vv vdot + g_v^T vdot``, into ``H_vv``, ``g_v``:
     ``H_vv = const + sum_k w_k J_k^T J_k``, ``g_v = -sum_k w_k r_k J_k - w_post r_post`` (posture rows
@@ -118,7 +125,7 @@ def acceleration_cost(task_J, task_w, task_rhs, H_vv_const, joints, posture_w, p
         g_v[joints[j]] -= posture_w[j] * posture_rhs[j]
 
 
-@numba.njit(cache=True)
+@numba.njit(void(MAT_IN, IDX, MAT_IN, IDX, IDX, int64, MAT), cache=True)
 def _times_T(A, rows, T_ext, u, o, nfs, out):
     """``out = A[rows] @ T_ext`` for ``T_ext``'s structure: dense rows ``u``, and rows ``o`` the unit
     vectors of the columns ``nfs + j`` (``vdot_o = z[nfs:]``)."""
@@ -136,7 +143,7 @@ def _times_T(A, rows, T_ext, u, o, nfs, out):
             out[i, nfs + j] += a[o[j]]
 
 
-@numba.njit(cache=True)
+@numba.njit(void(MAT_IN, VEC_IN, MAT_IN, VEC_IN, MAT_IN, MAT_IN, IDX, IDX, IDX, IDX, MAT_IN, MAT_IN, VEC_IN, MAT, MAT, MAT, VEC, MAT, VEC), cache=True)
 def reduced_problem(H_vv, g_v, M, h, Jc, T_ext, u, o, f_index, act_rows, H_const, force_gradient,
                     force_sum_des, W, MT, H, g, A_tau, tau_offset):
     """The QP in ``z`` from the cost and dynamics in ``vdot = T z + t``::
@@ -180,7 +187,7 @@ def reduced_problem(H_vv, g_v, M, h, Jc, T_ext, u, o, f_index, act_rows, H_const
         tau_offset[i] = MT[i, nz] + h[act_rows[i]]
 
 
-@numba.njit(cache=True)
+@numba.njit(void(VEC_IN, VEC_IN, int64, IDX, IDX, VEC_IN, VEC_IN, float64, float64, VEC_IN, VEC_IN, VEC, VEC), cache=True)
 def torque_and_limit_bounds(tau_offset, tau_limits, tau_start, z_limited, j_limited, q_joints, v_joints,
                             horizon, scale, limit_upper, limit_lower, bu, bl):
     """Bounds of the torque rows, ``-lim - tau_offset <= A_tau z <= lim - tau_offset`` (from row
@@ -197,7 +204,7 @@ def torque_and_limit_bounds(tau_offset, tau_limits, tau_start, z_limited, j_limi
         bl[z_limited[k]] = min(limit_lower[k] - drift, upper)
 
 
-@numba.njit(cache=True)
+@numba.njit(boolean(VEC_IN, MAT_IN, IDX, IDX, IDX, MAT_IN, VEC_IN, IDX, VEC, VEC, VEC), cache=True)
 def recover_solution(z, T_ext, u, o, f_index, A_tau, tau_offset, actuator_of_row, forces, vdot, tau) -> bool:
     """From the QP's solution ``z``: the contact forces (zero for the swinging feet), ``vdot = T z + t``
     and the torques ``A_tau z + tau_offset`` (row ``i`` is actuator ``actuator_of_row[i]``'s). False
@@ -239,7 +246,7 @@ def all_finite(*arrays) -> bool:
 # ---------------------------------------------------------------------------------------------
 # Task-space helpers (compiled for the same reason: each runs several times a tick on 3 x 3s).
 
-@numba.njit(cache=True)
+@numba.njit(MAT(MAT_IN, MAT_IN), cache=True)
 def _mat3(A, B):
     """A B of 3 x 3 matrices (numba's @ on matrices needs SciPy's BLAS)."""
     C = np.empty((3, 3))
@@ -249,7 +256,7 @@ def _mat3(A, B):
     return C
 
 
-@numba.njit(cache=True)
+@numba.njit(VEC(MAT_IN), cache=True)
 def rotation_log(R) -> np.ndarray:
     """Rotation vector (axis * angle, angle in [0, pi]) of the rotation matrix R."""
     vx, vy, vz = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
@@ -273,13 +280,13 @@ def rotation_log(R) -> np.ndarray:
     return np.array([scale * vx, scale * vy, scale * vz])
 
 
-@numba.njit(cache=True)
+@numba.njit(VEC(MAT_IN, VEC_IN, MAT_IN, float64, float64), cache=True)
 def orientation_pd(R, w, R_des, kp, kd) -> np.ndarray:
     """Desired angular acceleration (world) [rad/s^2]: ``kp log(R_des R^T) - kd w``."""
     return kp * rotation_log(_mat3(R_des, R.T)) - kd * w
 
 
-@numba.njit(cache=True)
+@numba.njit(MAT(VEC_IN), cache=True)
 def quaternion_rotation(q) -> np.ndarray:
     """The rotation matrix of the unit quaternion ``q = [w, x, y, z]`` (normalised first, as Drake's
     floating joint does)."""
@@ -292,7 +299,7 @@ def quaternion_rotation(q) -> np.ndarray:
     ])
 
 
-@numba.njit(cache=True)
+@numba.njit(Tuple((MAT, VEC))(MAT_IN, MAT_IN, VEC_IN, float64, MAT_IN), cache=True)
 def revolute_child_rotation(R_WP, R_PF, axis_F, angle, R_BM):
     """``(R_WB, a_W)`` of a body B on a revolute joint on body P: ``R_WB = R_WP R_PF R_FM R_BM^T``,
     ``R_FM`` the rotation by ``angle`` about the unit ``axis_F`` (Rodrigues), and the axis in world
@@ -316,7 +323,7 @@ def revolute_child_rotation(R_WP, R_PF, axis_F, angle, R_BM):
 # ---------------------------------------------------------------------------------------------
 # The controller's task rows (dcm_drake.systems.whole_body_controller), from Drake's queries.
 
-@numba.njit(cache=True)
+@numba.njit(VEC(MAT_IN, VEC_IN), cache=True)
 def _spatial_velocity(J, v):
     V = np.zeros(6)
     for r in range(6):
@@ -325,7 +332,7 @@ def _spatial_velocity(J, v):
     return V
 
 
-@numba.njit(cache=True)
+@numba.njit(void(MAT_IN, VEC_IN, VEC_IN, float64, MAT, VEC), cache=True)
 def stance_foot_rows(J, bias, v, kd, foot_J_rows, foot_rhs_rows):
     """A stance sole's no-slip rows ``J vdot = -kd J v - Jdot v``: ``J`` (its spatial Jacobian,
     [angular; linear]) into ``foot_J_rows``, the right-hand side into ``foot_rhs_rows``."""
@@ -335,7 +342,7 @@ def stance_foot_rows(J, bias, v, kd, foot_J_rows, foot_rhs_rows):
         foot_rhs_rows[r] = -kd * V[r] - bias[r]
 
 
-@numba.njit(cache=True)
+@numba.njit(void(MAT_IN, VEC_IN, VEC_IN, VEC_IN, MAT_IN, VEC_IN, MAT_IN, float64, float64, float64, float64, MAT, MAT, VEC), cache=True)
 def swing_foot_rows(J, bias, v, p_W, R_W, ref, R_level, kp, kd, rot_kp, rot_kd, foot_J_rows, task_J_rows,
                     task_rhs_rows):
     """A swinging sole's task rows ``J vdot = a_des - Jdot v``: the PD + feed-forward of its reference
@@ -350,7 +357,7 @@ def swing_foot_rows(J, bias, v, p_W, R_W, ref, R_level, kp, kd, rot_kp, rot_kd, 
         task_rhs_rows[3 + r] = a_lin - bias[3 + r]
 
 
-@numba.njit(cache=True)
+@numba.njit(void(VEC_IN, IDX, IDX, VEC_IN, float64, float64, VEC, VEC, VEC), cache=True)
 def posture_rows(x, q_index, v_index, q_nominal, kp, kd, q_joints, v_joints, rhs):
     """The joints' positions and velocities from the state ``x`` (into ``q_joints``, ``v_joints``) and
     their posture targets ``kp (q_nominal - q) - kd v`` (into ``rhs``)."""
