@@ -14,6 +14,11 @@ from hypothesis import settings
 settings.register_profile("deterministic", derandomize=True, database=None)
 settings.load_profile("deterministic")
 
+# The whole-body QP's numba kernels compile on their first import in a fresh checkout (about ten
+# seconds) and are cached: do it once here, so the CLI processes the tests start (which wait on
+# timeouts) find them compiled.
+import dcm_drake.control.kernels  # noqa: E402,F401
+
 
 def rk4(f, y0, t0, t1, steps):
     """Integrates ``y' = f(t, y)`` from ``t0`` to ``t1`` (t1 < t0 integrates backwards in time).

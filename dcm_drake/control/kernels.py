@@ -7,8 +7,9 @@ inside a simulation, whose contact solver evicts numpy's and LAPACK's code from 
 ticks (``np.linalg.solve`` alone: 14 us in a loop, 60 us a tick in ``stand``). One compiled
 function with a few kilobytes of code does it all (measured in the issue-11 note).
 
-``cache=True`` keeps the compiled code next to this file (``__pycache__``): the first process to
-import this module compiles it (about ten seconds), later ones load it (a fraction of a second).
+The compiled code is cached in ``dcm_drake.resources.cache_dir() / "numba"`` (or numba's own
+``NUMBA_CACHE_DIR`` if set), not in the installed package: the first process to import this module
+compiles it (about ten seconds), later ones load it (a fraction of a second).
 """
 
 from __future__ import annotations
@@ -18,6 +19,11 @@ import math
 import numba
 import numpy as np
 from numba.types import Array, Tuple, boolean, float64, int64, void
+
+from dcm_drake.resources import cache_dir
+
+if not numba.config.CACHE_DIR:  # (read by each cached function as it is declared below)
+    numba.config.CACHE_DIR = str(cache_dir() / "numba")
 
 # The kernels are compiled when this module is imported (or loaded from the cache), for arrays of
 # any layout, so a first call in the middle of a simulation (the first swing) costs nothing extra.
