@@ -38,6 +38,8 @@ PACKAGE = Path(dcm_drake.__file__).resolve().parent
 OWNERS = {
     "systems/whole_body_controller.py": "whole_body_controller",
     "control/qp.py": "whole_body_controller",
+    "control/kernels.py": "whole_body_controller",
+    "systems/sensor.py": "sensor",
     "systems/planner.py": "planner",
     "systems/step_adjuster.py": "step_adjuster",
     "systems/centroidal.py": "estimator",
