@@ -20,6 +20,7 @@ import bisect
 import functools
 import itertools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -83,18 +84,26 @@ def backward_iteration(poly: PhasePolynomials, waypoints: np.ndarray, first_phas
 
 def start_dcms(poly: PhasePolynomials, waypoints: np.ndarray, first_phase: int = 0, kinds=None) -> list:
     """:func:`backward_iteration` as a flat list ``[x, y, z, x, y, z, ...]`` of Python floats."""
-    lo = first_phase
-    if lo >= waypoints.shape[0] - 1:
+    n_phi = waypoints.shape[0] - 1
+    kind_list = range(first_phase, n_phi) if kinds is None else kinds[first_phase:].tolist()
+    weights = (array.tolist() for array in (poly.alpha0, poly.beta0, poly.gamma0))
+    return start_dcms_flat(waypoints[first_phase:].ravel().tolist(), kind_list, *weights)
+
+
+def start_dcms_flat(flat: list, kind_list, alpha0: list, beta0: list, gamma0: list) -> list:
+    """:func:`start_dcms` from the waypoints as a flat list ``[x, y, z, x, ...]`` of Python floats,
+    phase j's weights of (15) in entry ``kind_list[j]`` of the weight lists."""
+    if len(flat) < 6:
         return []
-    rows = slice(lo, None) if kinds is None else kinds[lo:]
-    alpha0, beta0 = poly.alpha0[rows][:, None], poly.beta0[rows][:, None]
-    a = (waypoints[lo:-1] * alpha0 + waypoints[lo + 1 :] * beta0).tolist()
-    gamma0 = poly.gamma0[rows].tolist()
-    x, y, z = waypoints[-1].tolist()
+    # On Python floats (~0.3 us a phase): numpy calls on 3-vectors would cost more than the maths.
+    x, y, z = flat[-3:]
     backwards = []
-    for phi in range(len(a) - 1, -1, -1):  # Python floats: ~0.2 us a phase, no numpy call overhead
-        (ax, ay, az), g = a[phi], gamma0[phi]
-        x, y, z = ax + g * x, ay + g * y, az + g * z
+    for i, kind in zip(range(len(flat) - 6, -1, -3), reversed(kind_list)):  # v_wp,phi: flat[i : i + 3]
+        al, be, g = alpha0[kind], beta0[kind], gamma0[kind]
+        # (15): xi_0,phi = alpha0 v_phi + beta0 v_phi+1 + gamma0 xi_T,phi, with xi_T,phi = xi_0,phi+1 (18)
+        x = (flat[i] * al + flat[i + 3] * be) + g * x
+        y = (flat[i + 1] * al + flat[i + 4] * be) + g * y
+        z = (flat[i + 2] * al + flat[i + 5] * be) + g * z
         backwards += z, y, x  # reversed, so that one reverse() puts phases and coordinates in order
     backwards.reverse()
     return backwards
@@ -115,6 +124,53 @@ def dcm_start_rows(poly, phase_starts, b, n_rows) -> np.ndarray:
     rows[:, 1:] += decay[:, :-1] * poly.beta0  # beta0_k v_k+1
     rows[:, -1] += decay[:, -1]  # terminal constraint (17)
     return rows
+
+
+class PhaseTable(NamedTuple):
+    """A timing's per-phase constants, in the forms the backward iteration and evaluation at one
+    time read: Python floats and lists (single entries of numpy arrays are slow to read), each
+    phase's polynomials in row ``kinds[phi]`` of ``poly`` (a walk has a few distinct durations).
+    Built once per timing; read-only (the arrays are flagged so, the lists are never written).
+
+    Attributes:
+        poly: the :func:`phase_polynomials` of the distinct durations; kinds, kind_list: its row
+            per phase; durations, duration_list: the phase durations; starts: the n_phi + 1 phase
+            start times, ending with the duration; polynomials: ``poly.polynomials`` as lists (7,
+            rows, coefficients); sigma_end, alpha0, beta0, gamma0: those of ``poly`` as lists;
+            sigma_end_column: ``poly.sigma_end`` per phase, (n_phi, 1).
+    """
+
+    poly: PhasePolynomials
+    kinds: np.ndarray
+    kind_list: list
+    durations: np.ndarray
+    duration_list: list
+    starts: list
+    polynomials: list
+    sigma_end: list
+    alpha0: list
+    beta0: list
+    gamma0: list
+    sigma_end_column: np.ndarray
+
+    @classmethod
+    def of(cls, poly: PhasePolynomials, durations, kinds=None) -> "PhaseTable":
+        """The table of phases with these (valid) ``durations``, phase phi in row ``kinds[phi]`` of
+        ``poly`` (default: row phi)."""
+        durations = np.asarray(durations, dtype=float)
+        kinds = np.arange(durations.size) if kinds is None else kinds
+        duration_list = durations.tolist()
+        return cls(
+            poly, kinds, kinds.tolist(), durations, duration_list,
+            list(itertools.accumulate(duration_list, initial=0.0)), poly.polynomials.tolist(),
+            *(array.tolist() for array in (poly.sigma_end, poly.alpha0, poly.beta0, poly.gamma0)),
+            poly.sigma_end[kinds][:, None],
+        )
+
+    def start_dcms(self, flat: list, first_phase: int = 0) -> list:
+        """:func:`start_dcms` for phases ``first_phase ..`` from the waypoints ``first_phase ..`` as
+        a flat list of Python floats."""
+        return start_dcms_flat(flat, self.kind_list[first_phase:], self.alpha0, self.beta0, self.gamma0)
 
 
 def _elementwise(method):
@@ -144,7 +200,7 @@ class DcmTrajectory:
 
     def __init__(self, vrp_waypoints, durations, b, order=5):
         waypoints, durations = check_waypoints_and_durations(vrp_waypoints, durations)
-        self._setup(waypoints, durations, phase_polynomials(order, durations, b), np.arange(durations.size))
+        self._setup(waypoints, PhaseTable.of(phase_polynomials(order, durations, b), durations))
 
     @classmethod
     def from_checked(
@@ -155,45 +211,45 @@ class DcmTrajectory:
         the :func:`backward_iteration` (the planning layer's fast path). ``kinds[phi]`` (an int
         array) is the row of ``poly`` for phase phi: a walk has a few distinct phase durations only,
         so ``poly`` may hold just those (default: one row per phase)."""
+        return cls.from_table(vrp_waypoints, PhaseTable.of(poly, durations, kinds), dcm_phase_start)
+
+    @classmethod
+    def from_table(cls, vrp_waypoints, table: PhaseTable, dcm_phase_start=None) -> "DcmTrajectory":
+        """:meth:`from_checked` for a timing's :class:`PhaseTable`, kept (a planner reuses one per
+        timing); ``vrp_waypoints`` and ``dcm_phase_start`` must not be written to afterwards."""
         trajectory = cls.__new__(cls)
-        kinds = np.arange(len(durations)) if kinds is None else kinds
-        trajectory._setup(vrp_waypoints, durations, poly, kinds, dcm_phase_start)
+        trajectory._setup(vrp_waypoints, table, dcm_phase_start)
         return trajectory
 
-    def _setup(self, waypoints, durations, poly, kinds, dcm_phase_start=None):
-        self._waypoints, self._durations = waypoints, durations
+    def _setup(self, waypoints, table: PhaseTable, dcm_phase_start=None):
+        poly = table.poly
+        self._waypoints, self._durations = waypoints, table.durations
         self.b, self.order = poly.b, poly.order
         self.n_waypoints = self._waypoints.shape[0]
         self.n_phases = self.n_waypoints - 1
         # Python floats and lists where one-time evaluation reads single entries (numpy scalars are slow).
-        self._duration_list = durations.tolist()
-        self._start_list = list(itertools.accumulate(self._duration_list, initial=0.0))
-        self._starts = np.array(self._start_list, dtype=float)
-        self.duration = self._start_list.pop()  # _start_list: the n_phi phase start times
-        self._build_phases(poly, kinds, dcm_phase_start)
+        self._duration_list, self._kind = table.duration_list, table.kind_list
+        self._start_list, self.duration = table.starts[:-1], table.starts[-1]  # the n_phi phase start times
+        (self._f, self._f_dot, self._f_ddot, self._sigma, self._sigma_dot, self._rho, self._rho_dot) = table.polynomials
+        self._sigma_end, self._decay = table.sigma_end, table.gamma0  # gamma_phi(0) = e^(-T/b)
+        self._build_phases(table, dcm_phase_start)
         self._com_cache: tuple[bytes, np.ndarray] | None = None
 
     # ----------------------------------------------------------------------------- construction
-    def _build_phases(self, poly, kinds, dcm_phase_start):
-        """Per-phase polynomial coefficients and the O(n_phi) backward iteration (15), (17), (18).
+    def _build_phases(self, table: PhaseTable, dcm_phase_start):
+        """Per-phase coefficients and the O(n_phi) backward iteration (15), (17), (18).
 
-        The polynomials depend on a phase's duration only, so they are kept once per row of ``poly``
-        and phase phi reads row ``self._kind[phi]``.
+        The polynomials depend on a phase's duration only, so they are kept once per row of
+        ``table.poly`` and phase phi reads row ``self._kind[phi]``.
         """
         wp = self._waypoints
         self._v0, self._dv = wp[:-1], wp[1:] - wp[:-1]
-        self._kind = kinds.tolist()
-        # Coefficient lists for Horner's rule on Python floats: the fast path of one-time evaluation.
-        (self._f, self._f_dot, self._f_ddot, self._sigma, self._sigma_dot, self._rho, self._rho_dot) = (
-            poly.polynomials.tolist()
-        )
-        self._sigma_end, self._decay = poly.sigma_end.tolist(), poly.gamma0.tolist()  # gamma_phi(0) = e^(-T/b)
         if dcm_phase_start is None:
-            dcm_phase_start = backward_iteration(poly, wp, kinds=kinds)
+            dcm_phase_start = np.array(table.start_dcms(wp.ravel().tolist()), dtype=float).reshape(-1, 3)
         self.dcm_phase_start = dcm_phase_start
         self.dcm_phase_end = np.concatenate((dcm_phase_start[1:], wp[-1:]))  # (18), (17)
         # xi(t) = v0 + sigma(t) dv + e^((t-T)/b) c, c = xi_T - v0 - sigma_T dv: the homogeneous part.
-        self._c = self.dcm_phase_end - self._v0 - poly.sigma_end[kinds][:, None] * self._dv
+        self._c = self.dcm_phase_end - self._v0 - table.sigma_end_column * self._dv
         for array in (self.dcm_phase_start, self.dcm_phase_end, self._c):
             array.setflags(write=False)
 
@@ -220,7 +276,11 @@ class DcmTrajectory:
     @property
     def phase_start_times(self) -> np.ndarray:
         """(n_phi + 1,) global times at which each phase starts, ending with ``duration`` [s]."""
-        return self._starts.copy()
+        return np.array(self._phase_start_list())
+
+    def _phase_start_list(self) -> list:
+        """:attr:`phase_start_times` as a list of Python floats (for the contact schedule)."""
+        return [*self._start_list, self.duration]
 
     def locate(self, t) -> tuple[int, float, bool]:
         """``(phase index, local time, held)`` at global time ``t``; ``held`` outside [0, duration]."""

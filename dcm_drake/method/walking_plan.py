@@ -26,8 +26,8 @@ from typing import NamedTuple
 import numpy as np
 
 from dcm_drake.method.interpolation import check_order, phase_polynomials
-from dcm_drake.method.preview import DcmTrajectory
-from dcm_drake.method.transitions import solve_d2_waypoint
+from dcm_drake.method.preview import DcmTrajectory, PhaseTable
+from dcm_drake.method.transitions import solve_d2_flat
 
 GRAVITY = 9.81
 SIDES = ("left", "right")
@@ -80,17 +80,19 @@ class Footstep:
         object.__setattr__(self, "yaw", _check_finite("footstep yaw", self.yaw))
 
     @classmethod
-    def _of_floats(cls, side: str, x: float, y: float, z: float, yaw: float) -> "Footstep":
-        """A footstep from Python floats the caller has checked finite, and a valid ``side``,
-        without the checks of the constructor (the planners' fast path: a walk makes a dozen)."""
-        step = object.__new__(cls)
-        position = np.array((x, y, z))
-        position.setflags(write=False)
-        object.__setattr__(step, "side", side)
-        object.__setattr__(step, "position", position)
-        object.__setattr__(step, "yaw", yaw)
-        step.__dict__["pose"] = (x, y, z, yaw)  # the cached_property, known already
-        return step
+    def _many_of_floats(cls, poses) -> list:
+        """Footsteps from ``(side, x, y, z, yaw)`` tuples the caller has checked (finite floats, valid
+        sides), without the constructor's checks: the planners' fast path (a walk makes a dozen).
+        Their positions are read-only rows of one array, made by one numpy call, not one each."""
+        positions = np.array([value for pose in poses for value in pose[1:4]], dtype=float).reshape(-1, 3)
+        positions.setflags(write=False)  # (its rows inherit the flag)
+        steps = []
+        for (side, x, y, z, yaw), position in zip(poses, positions):
+            step = object.__new__(cls)
+            # The dataclass is frozen: fill its __dict__ directly; "pose" is the cached_property, known.
+            step.__dict__.update(side=side, position=position, yaw=yaw, pose=(x, y, z, yaw))
+            steps.append(step)
+        return steps
 
     @functools.cached_property
     def pose(self) -> tuple[float, float, float, float]:
@@ -129,6 +131,12 @@ class GaitTiming:
 
     def validate(self) -> None:
         """Raises ValueError unless every duration is finite and positive (fields may be edited)."""
+        values = (self.single_support_s, self.double_support_s, self.initial_transfer_s, self.final_transfer_s)
+        try:  # the common case in one pass (every plan validates its timing): a finite sum has finite terms
+            if math.isfinite(sum(values)) and min(values) > 0.0:
+                return
+        except TypeError:
+            pass  # (not numbers: the checks below say which)
         for name in ("single_support_s", "double_support_s", "initial_transfer_s", "final_transfer_s"):
             _check_positive(f"GaitTiming.{name}", getattr(self, name))
 
@@ -322,28 +330,32 @@ def plan_from_footsteps(
 
     final_feet = dict(initial_feet)
     final_feet.update({step.side: step for step in footsteps[-2:]})
-    waypoints = _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel)
+    flat = _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel)
     # Every input was checked above or when its Footstep / GaitTiming was made: skip re-checking.
-    # The walk has four distinct phase durations, so its polynomials are computed for those only.
-    kinds = _phase_kinds(len(footsteps))
-    kind_durations, poly = _walk_polynomials(
-        check_order(order), (0.5 * timing.initial_transfer_s, timing.single_support_s, timing.double_support_s, timing.final_transfer_s), b
-    )
-    waypoints, dcm_phase_start = solve_d2_waypoint(waypoints, poly, kinds)
-    trajectory = DcmTrajectory.from_checked(waypoints, kind_durations[kinds], poly, dcm_phase_start, kinds)
-    schedule = _contact_schedule(trajectory.phase_start_times.tolist(), footsteps, stances, initial_feet)
+    # The walk has four distinct phase durations, so its polynomials are computed for those only,
+    # and its PhaseTable is kept for the timing. D2 and the backward iteration run on Python floats.
+    kind_durations = (0.5 * timing.initial_transfer_s, timing.single_support_s, timing.double_support_s,
+                      timing.final_transfer_s)
+    table = _walk_table(check_order(order), kind_durations, b, len(footsteps))
+    flat, starts = solve_d2_flat(flat, table.kind_list, table.alpha0, table.beta0, table.gamma0)
+    waypoints, dcm_phase_start = (np.array(values, dtype=float).reshape(-1, 3) for values in (flat, starts))
+    trajectory = DcmTrajectory.from_table(waypoints, table, dcm_phase_start)
+    schedule = _contact_schedule(table.starts, footsteps, stances, initial_feet)
     return WalkingPlan(trajectory, footsteps, initial_feet, final_feet, schedule, timing, dz_vrp)
 
 
 @functools.lru_cache(maxsize=64)
-def _walk_polynomials(order: int, kind_durations: tuple, b: float):
-    """``(durations array, phase_polynomials)`` of a walk's four phase durations (read-only, kept:
-    a program plans many walks with one timing, and step-timing adaptation re-plans online)."""
-    durations = np.array(kind_durations, dtype=float)
-    poly = phase_polynomials(order, durations, b)
-    for array in (durations, *poly[:5]):
+def _walk_table(order: int, kind_durations: tuple, b: float, n_steps: int) -> PhaseTable:
+    """The :class:`PhaseTable` of an ``n_steps`` walk whose four phase durations (init-a/b, single,
+    double, final) are ``kind_durations``, its polynomials computed for those four only (read-only,
+    kept: a program plans many walks with one timing, and step-timing adaptation re-plans online)."""
+    kind_table = np.array(kind_durations, dtype=float)
+    poly = phase_polynomials(order, kind_table, b)
+    kinds = _phase_kinds(n_steps)
+    table = PhaseTable.of(poly, kind_table[kinds], kinds)
+    for array in (*poly[:5], table.kinds, table.durations, table.sigma_end_column):
         array.setflags(write=False)
-    return durations, poly
+    return table
 
 
 def _stances(footsteps, initial_feet) -> tuple:
@@ -365,11 +377,12 @@ def _standing_vrp(left: Footstep, right: Footstep, dz_vrp: float) -> list:
     return [0.5 * (lx + rx), 0.5 * (ly + ry), 0.5 * (lz + rz) + dz_vrp]
 
 
-def _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel) -> np.ndarray:
-    """(2 n + 3, 3) waypoints ``v_ini, w2, F_1, F_1', ..., F_n, F_n', v_end``; ``w2`` is left 0 for D2.
+def _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel) -> list:
+    """The 2 n + 3 waypoints ``v_ini, w2, F_1, F_1', ..., F_n, F_n', v_end`` as a flat list
+    ``[x, y, z, x, ...]``; ``w2`` is left 0 for D2.
 
-    Built in Python floats (a few per footstep) and converted once: for a few dozen numbers that
-    is cheaper than numpy calls on tiny arrays.
+    Built in Python floats (a few per footstep), converted once the plan is solved: for a few dozen
+    numbers that is cheaper than numpy calls on tiny arrays.
     """
     flat = _standing_vrp(initial_feet["left"], initial_feet["right"], dz_vrp) + [0.0, 0.0, 0.0]
     half_travel = 0.5 * ss_vrp_travel
@@ -378,7 +391,7 @@ def _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel) -> 
         dx, dy, z = half_travel * math.cos(yaw), half_travel * math.sin(yaw), z + dz_vrp
         flat += (x - dx, y - dy, z, x + dx, y + dy, z)  # F_k, F_k': along the stance foot
     flat += _standing_vrp(final_feet["left"], final_feet["right"], dz_vrp)
-    return np.array(flat, dtype=float).reshape(-1, 3)
+    return flat
 
 
 def _contact_schedule(phase_starts, footsteps, stances, initial_feet) -> tuple[ContactPhase, ...]:
@@ -388,12 +401,18 @@ def _contact_schedule(phase_starts, footsteps, stances, initial_feet) -> tuple[C
     last double support is the final transfer, so it ends with the plan.
     """
     t = phase_starts
-    schedule = [ContactPhase(0.0, t[2], "double")]
+    # tuple.__new__ with all six fields: the NamedTuple without its argument handling (a walk has
+    # dozens of phases, and step-timing adaptation builds schedules online).
+    make, double = tuple.__new__, ("double", None, None, None)
+    schedule = [make(ContactPhase, (0.0, t[2], *double))]
     swing_from = dict(initial_feet)
     for i, step, stance in zip(range(2, len(t), 2), footsteps, stances):  # i: phase of single support k
-        schedule.append(ContactPhase(t[i], t[i + 1], stance.side, step.side, swing_from[step.side], step))
-        schedule.append(ContactPhase(t[i + 1], t[i + 2], "double"))
-        swing_from[step.side] = step
+        side = step.side
+        schedule += (
+            make(ContactPhase, (t[i], t[i + 1], stance.side, side, swing_from[side], step)),
+            make(ContactPhase, (t[i + 1], t[i + 2], *double)),
+        )
+        swing_from[side] = step
     return tuple(schedule)
 
 
@@ -461,12 +480,21 @@ def plan_walk(
             x, y, z = x + (c * step_length - s * lateral_step), y + (s * step_length + c * lateral_step), z + step_height
         foot(side)
         side = _other(side)
-    if not all(math.isfinite(value) for pose in poses for value in pose[1:]):
+    if not _all_finite(poses):
         raise ValueError(f"the walk's footsteps are not finite (a step or turn too large): {poses}")
-    initial_left, initial_right, *footsteps = (Footstep._of_floats(*pose) for pose in poses)
+    initial_left, initial_right, *footsteps = Footstep._many_of_floats(poses)
     return plan_from_footsteps(
         footsteps, initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits
     )
+
+
+def _all_finite(poses) -> bool:
+    """Whether every number of the ``(side, x, y, z, yaw)`` poses is finite."""
+    # A sum is finite only if every term is (inf and nan absorb, inf - inf is nan): one pass on
+    # floats decides the common case; a sum that overflowed (though every term is finite) is checked term by term.
+    if math.isfinite(sum([x + y + z + yaw for _, x, y, z, yaw in poses])):
+        return True
+    return all(math.isfinite(value) for pose in poses for value in pose[1:])
 
 
 def retimed(plan: WalkingPlan, durations) -> WalkingPlan:
@@ -487,6 +515,6 @@ def retimed(plan: WalkingPlan, durations) -> WalkingPlan:
         raise ValueError("retimed: the initial transfer (phases 0, 1) cannot be retimed (D2 fixed w2 for it)")
     trajectory = DcmTrajectory(plan.trajectory.vrp_waypoints, durations, plan.b, plan.trajectory.order)
     footsteps = plan.footsteps
-    schedule = _contact_schedule(trajectory.phase_start_times.tolist(), footsteps,
+    schedule = _contact_schedule(trajectory._phase_start_list(), footsteps,
                                  _stances(footsteps, plan.initial_feet), plan.initial_feet)
     return dataclasses.replace(plan, trajectory=trajectory, contact_schedule=schedule)
