@@ -57,14 +57,15 @@ def check_waypoints_and_durations(vrp_waypoints, durations) -> tuple[np.ndarray,
     return waypoints, durations
 
 
-def boundary_dcm_maps(durations, b, order) -> tuple[np.ndarray, np.ndarray]:
+def boundary_dcm_maps(durations, b, order, poly=None) -> tuple[np.ndarray, np.ndarray]:
     """Scalar (n_phi, n_wp) maps from the waypoints to the phase start and end DCMs.
 
     Every 3x3 block of ``A_xi0`` (20) and ``A_xiT`` (21) is a multiple of the identity, so
     ``A_xi0 = kron(start, I3)`` and ``A_xiT = kron(end, I3)``; they depend on the timing only.
+    ``poly``: ``phase_polynomials(order, durations, b)``, if computed already.
     """
     durations = np.asarray(durations, dtype=float)
-    poly = phase_polynomials(order, durations, b)
+    poly = phase_polynomials(order, durations, b) if poly is None else poly
     n_phi = durations.size
     start = dcm_start_rows(poly, np.concatenate(([0.0], np.cumsum(durations))), b, n_phi)
     end = np.vstack([start[1:], np.eye(1, n_phi + 1, n_phi)])  # (18), and (17) for the last phase
@@ -201,6 +202,7 @@ class DcmTrajectory:
     def __init__(self, vrp_waypoints, durations, b, order=5):
         waypoints, durations = check_waypoints_and_durations(vrp_waypoints, durations)
         self._setup(waypoints, PhaseTable.of(phase_polynomials(order, durations, b), durations))
+        self._own_poly = self._table.poly  # one row per phase, exactly what boundary_maps computes
 
     @classmethod
     def from_checked(
@@ -222,7 +224,7 @@ class DcmTrajectory:
         return trajectory
 
     def _setup(self, waypoints, table: PhaseTable, dcm_phase_start=None):
-        poly = table.poly
+        poly, self._table, self._own_poly = table.poly, table, None
         self._waypoints, self._durations = waypoints, table.durations
         self.b, self.order = poly.b, poly.order
         self.n_waypoints = self._waypoints.shape[0]
@@ -413,7 +415,9 @@ class DcmTrajectory:
     def boundary_maps(self) -> tuple[np.ndarray, np.ndarray]:
         """Scalar (n_phi, n_wp) maps to the phase start and end DCMs: ``A_xi0 = kron(start, I3)``,
         ``A_xiT = kron(end, I3)`` (see :func:`boundary_dcm_maps`)."""
-        return boundary_dcm_maps(self._durations, self.b, self.order)
+        # (From the polynomials of every phase, computed anew unless the constructor did: those of a
+        # table of distinct durations may differ in the last bit, and A_xi0 is the same for both.)
+        return boundary_dcm_maps(self._durations, self.b, self.order, self._own_poly)
 
     @functools.cached_property
     def A_xi0(self) -> np.ndarray:

@@ -506,14 +506,15 @@ def retimed(plan: WalkingPlan, durations) -> WalkingPlan:
     initial-transfer phases must keep their durations, since D2 fixed ``w2`` for them.
     """
     durations = np.array(durations, dtype=float)
-    old = plan.trajectory.durations
+    old = plan.trajectory._durations  # (read only here: no copy)
     if durations.shape != old.shape:
         raise ValueError(f"retimed: {old.size} phase durations expected, got shape {durations.shape}")
     if not np.all(np.isfinite(durations) & (durations > 0.0)):
         raise ValueError(f"retimed: phase durations must be finite and positive, got {durations}")
     if not np.array_equal(durations[:2], old[:2]):
         raise ValueError("retimed: the initial transfer (phases 0, 1) cannot be retimed (D2 fixed w2 for it)")
-    trajectory = DcmTrajectory(plan.trajectory.vrp_waypoints, durations, plan.b, plan.trajectory.order)
+    # (The constructor copies the waypoints: no need for the vrp_waypoints copy as well.)
+    trajectory = DcmTrajectory(plan.trajectory._waypoints, durations, plan.b, plan.trajectory.order)
     footsteps = plan.footsteps
     schedule = _contact_schedule(trajectory._phase_start_list(), footsteps,
                                  _stances(footsteps, plan.initial_feet), plan.initial_feet)
