@@ -338,16 +338,31 @@ class DcmTrajectory:
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(vrp, dcm, dcm_dot)`` at one time: the three calls a 1 kHz control loop makes, sharing
         one phase lookup (the same values as :meth:`vrp`, :meth:`dcm`, :meth:`dcm_dot`)."""
+        vrp, dcm, dcm_dot = self.evaluate_floats(t)
+        return np.array(vrp), np.array(dcm), np.array(dcm_dot)
+
+    def evaluate_floats(self, t) -> tuple[list, list, list]:
+        """:meth:`evaluate` as lists of Python floats: per coordinate, (5) and (10) on floats are
+        several times cheaper than numpy calls on 3-vectors (the planner's path, every tick)."""
         phi, tl, held = self.locate(t)
         if held:
-            return self.vrp(t), self.dcm(t), self.dcm_dot(t)
-        kind, v0, dv, c = self._kind[phi], self._v0[phi], self._dv[phi], self._c[phi]
+            return self.vrp(t).tolist(), self.dcm(t).tolist(), self.dcm_dot(t).tolist()
+        kind = self._kind[phi]
+        v0, dv, c = (lists[phi] for lists in self._phase_lists[:3])
         gamma = math.exp((tl - self._duration_list[phi]) / self.b)
+        f, sigma, sigma_dot = (polyval(coeffs[kind], tl) for coeffs in (self._f, self._sigma, self._sigma_dot))
+        rate = gamma / self.b
         return (
-            v0 + polyval(self._f[kind], tl) * dv,
-            v0 + polyval(self._sigma[kind], tl) * dv + gamma * c,
-            polyval(self._sigma_dot[kind], tl) * dv + (gamma / self.b) * c,
+            [p + f * q for p, q in zip(v0, dv)],
+            [p + sigma * q + gamma * r for p, q, r in zip(v0, dv, c)],
+            [sigma_dot * q + rate * r for q, r in zip(dv, c)],
         )
+
+    @functools.cached_property
+    def _phase_lists(self) -> tuple[list, list, list, list]:
+        """Each phase's ``v0``, ``dv`` and ``c`` (see :meth:`_build_phases`), and the last waypoint,
+        as lists of floats, made at the first evaluation on floats."""
+        return self._v0.tolist(), self._dv.tolist(), self._c.tolist(), self._waypoints[-1].tolist()
 
     # ----------------------------------------------------------------------------- CoM (closed form)
     def _com_phase_constants(self, com0) -> np.ndarray:
@@ -394,21 +409,36 @@ class DcmTrajectory:
 
     def com_and_velocity(self, t: float, com0=None) -> tuple[np.ndarray, np.ndarray]:
         """``(com(t), com_dot(t))`` at one time, computed together."""
-        K = self._com_phase_constants(com0)
+        com, com_dot = self.com_and_velocity_floats(t, com0)
+        return np.array(com), np.array(com_dot)
+
+    def com_and_velocity_floats(self, t: float, com0=None) -> tuple[list, list]:
+        """:meth:`com_and_velocity` as lists of Python floats (see :meth:`evaluate_floats`)."""
+        K = self._default_com_list if com0 is None else self._com_phase_constants(com0).tolist()
         phi, tl, held = self.locate(t)
         kind = self._kind[phi]
+        v0, dv, c = (lists[phi] for lists in self._phase_lists[:3])
         if held and t <= 0.0:
-            return K[0] + self._v0[0] + self._rho[kind][0] * self._dv[0] + 0.5 * self._c[0] * self._decay[kind], np.zeros(3)
+            rho0, decay = self._rho[kind][0], self._decay[kind]
+            return [k + p + rho0 * q + 0.5 * r * decay for k, p, q, r in zip(K[0], v0, dv, c)], [0.0, 0.0, 0.0]
         if held:  # after the end the DCM rests on the last waypoint; the CoM converges to it
             decay = math.exp(-(float(t) - self.duration) / self.b)
-            offset = K[-1] - self._waypoints[-1]
-            return self._waypoints[-1] + decay * offset, (-decay / self.b) * offset
+            rate = -decay / self.b
+            offset = [k - w for k, w in zip(K[-1], self._phase_lists[3])]
+            return [w + decay * o for w, o in zip(self._phase_lists[3], offset)], [rate * o for o in offset]
         rising = math.exp((tl - self._duration_list[phi]) / self.b)
         falling = math.exp(-tl / self.b)
-        half_c, dv = 0.5 * self._c[phi], self._dv[phi]
-        x = self._v0[phi] + polyval(self._rho[kind], tl) * dv + rising * half_c + falling * K[phi]
-        xdot = polyval(self._rho_dot[kind], tl) * dv + (rising / self.b) * half_c - (falling / self.b) * K[phi]
-        return x, xdot
+        rho, rho_dot = polyval(self._rho[kind], tl), polyval(self._rho_dot[kind], tl)
+        rising_rate, falling_rate = rising / self.b, falling / self.b
+        half_c = [0.5 * r for r in c]
+        return (
+            [p + rho * q + rising * h + falling * k for p, q, h, k in zip(v0, dv, half_c, K[phi])],
+            [rho_dot * q + rising_rate * h - falling_rate * k for q, h, k in zip(dv, half_c, K[phi])],
+        )
+
+    @functools.cached_property
+    def _default_com_list(self) -> list:
+        return self._default_com_constants.tolist()
 
     # ----------------------------------------------------------------------------- matrices (20)-(23)
     @functools.cached_property

@@ -84,6 +84,15 @@ def swing_reference(start, target, duration: float, t: float, params: SwingParam
     Returns:
         ``(position (3,), velocity (3,), acceleration (3,), yaw)`` in world coordinates.
     """
+    position, velocity, acceleration, yaw = swing_reference_floats(
+        *(np.asarray(pose, dtype=float).tolist() for pose in (start, target)), duration, t, params)
+    return np.array(position), np.array(velocity), np.array(acceleration), yaw
+
+
+def swing_reference_floats(start: list, target: list, duration: float, t: float, params: SwingParams):
+    """:func:`swing_reference` for poses given as lists of Python floats, returning lists: on
+    floats, per coordinate, it is several times cheaper than numpy calls on 3-vectors (the
+    planner's path, every tick)."""
     if not duration > 0.0:
         raise ValueError(f"swing duration must be positive, got {duration}")
     lift = params.lift_s
@@ -92,18 +101,19 @@ def swing_reference(start, target, duration: float, t: float, params: SwingParam
     travel_time = travel_end - travel_start
     q, dq, ddq = _quintic((t - travel_start) / travel_time)
     dq, ddq = dq / travel_time, ddq / travel_time**2
-    p0, p1 = np.asarray(start[:3], dtype=float), np.asarray(target[:3], dtype=float)
-    delta = p1 - p0
-    position, velocity, acceleration = p0 + q * delta, dq * delta, ddq * delta
+    delta = [p1 - p0 for p0, p1 in zip(start[:3], target[:3])]
+    position = [p0 + q * d for p0, d in zip(start[:3], delta)]
+    velocity, acceleration = [dq * d for d in delta], [ddq * d for d in delta]
     if lift > 0.0:
         # Vertical: rise from z0 to the top, stay, lower to zT; horizontal: only at the top.
-        top = max(p0[2], p1[2]) + params.apex_height_m
+        z0, z1 = start[2], target[2]
+        top = max(z0, z1) + params.apex_height_m
         if t < lift:
             h, dh, ddh = _quintic(t / lift)
-            base, rise = p0[2], top - p0[2]
+            base, rise = z0, top - z0
         else:
             h, dh, ddh = _quintic((duration - t) / lift)
-            base, rise, dh = p1[2], top - p1[2], -dh
+            base, rise, dh = z1, top - z1, -dh
         position[2], velocity[2], acceleration[2] = base + rise * h, rise * dh / lift, rise * ddh / lift**2
     else:
         h, dh, ddh = _bump(t / duration)
@@ -144,7 +154,7 @@ def quintic_to_rest_at(p0, v0, a0, p1, duration: float, t: float) -> tuple[list,
     t, t2 = float(t), float(t) * float(t)
     t3, t4 = t2 * t, t2 * t2
     p, v, a = [], [], []
-    for x0, dx0, ddx0, x1 in zip(*(np.asarray(value, dtype=float).tolist() for value in (p0, v0, a0, p1))):
+    for x0, dx0, ddx0, x1 in zip(*(_floats(value) for value in (p0, v0, a0, p1))):
         d, e, f = x1 - x0 - dx0 * T - 0.5 * ddx0 * T * T, -dx0 - ddx0 * T, -ddx0
         c3 = (10.0 * d - 4.0 * e * T + 0.5 * f * T2) / T3
         c4 = (-15.0 * d + 7.0 * e * T - f * T2) / (T3 * T)
@@ -154,6 +164,11 @@ def quintic_to_rest_at(p0, v0, a0, p1, duration: float, t: float) -> tuple[list,
         v.append(dx0 + 2.0 * c2 * t + 3.0 * c3 * t2 + 4.0 * c4 * t3 + 5.0 * c5 * t4)
         a.append(2.0 * c2 + 6.0 * c3 * t + 12.0 * c4 * t2 + 20.0 * c5 * t3)
     return p, v, a
+
+
+def _floats(values) -> list:
+    """``values`` as a list of Python floats (as they are, if they are one already)."""
+    return values if type(values) is list else np.asarray(values, dtype=float).tolist()
 
 
 def evaluate_quintic(coeffs: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dcm_drake.method.swing import SwingParams, quintic_to_rest_at, swing_reference
+from dcm_drake.method.swing import SwingParams, quintic_to_rest_at, swing_reference_floats
 from dcm_drake.method.walking_plan import SIDES, WalkingPlan
 
 # Output ports, each backed by its own discrete-state group: name -> size.
@@ -92,15 +92,16 @@ class DcmPlanner(LeafSystem):
         return self._plan
 
     def _constant_outputs(self, phase):
-        """Outputs constant through a contact phase: contact state, foot targets, and the references
-        of the feet in contact (standing still where they stand)."""
+        """Outputs constant through a contact phase, as lists of floats: contact state, foot
+        targets, and the references of the feet in contact (standing still where they stand)."""
         feet = self._plan.feet_at(phase.start_s)
-        refs = np.zeros(20)
+        refs = [0.0] * 20
         for i, side in enumerate(SIDES):
-            refs[10 * i : 10 * i + 3], refs[10 * i + 9] = feet[side].position, feet[side].yaw
+            (x, y, z, yaw), offset = feet[side].pose, 10 * i
+            refs[offset : offset + 3], refs[offset + 9] = (x, y, z), yaw
         return {
-            "contact_state": np.array([float(phase.in_contact(side)) for side in SIDES]),
-            "foot_targets": np.concatenate([feet[side].pose for side in SIDES]),
+            "contact_state": [float(phase.in_contact(side)) for side in SIDES],
+            "foot_targets": [value for side in SIDES for value in feet[side].pose],
             "foot_refs": refs,
         }
 
@@ -109,33 +110,37 @@ class DcmPlanner(LeafSystem):
         ``offsets`` ((n_steps, 3), default none), following ``plan`` (the nominal plan, default, or
         it :meth:`~WalkingPlan.retimed`). Without moving footsteps this is exactly what the update
         stores; with them, the update replans the swing foot's path smoothly."""
-        return self._sample(time, offsets, plan)[0]
+        offsets = None if offsets is None else np.asarray(offsets, dtype=float).reshape(-1, 3).tolist()
+        values = self._sample(time, offsets, plan)[0]
+        return {name: np.array(value, dtype=float) for name, value in values.items()}
 
     def _sample(self, time, offsets, plan):
-        """:meth:`sample`, and the contact phase's index and its swing's moved ``(start, target)``
-        (None in double support), for the update's swing replanning."""
+        """:meth:`sample` as lists of Python floats (the update's path: on floats, per coordinate,
+        several times cheaper than numpy calls on tiny arrays), for ``offsets`` as a list of
+        3-lists; and the contact phase's index and its swing's moved ``(start, target)`` (None in
+        double support), for the update's swing replanning."""
         t = float(time) - self._start_time_s
         swing = None
         plan = plan or self._plan
         trajectory = plan.trajectory
-        vrp, dcm, dcm_dot = trajectory.evaluate(t)
-        com, com_dot = trajectory.com_and_velocity(t)
+        vrp, dcm, dcm_dot = trajectory.evaluate_floats(t)
+        com, com_dot = trajectory.com_and_velocity_floats(t)
         index = plan.contact_phase_index(t)
         phase, constant = plan.contact_schedule[index], self._phase_outputs[index]
-        foot_refs, foot_targets, progress = constant["foot_refs"], constant["foot_targets"], 0.0
+        foot_refs, foot_targets, progress = constant["foot_refs"][:], constant["foot_targets"], 0.0
         if offsets is not None:  # the feet stand (or will land) where the step adjuster moved them
-            foot_refs, foot_targets = foot_refs.copy(), foot_targets.copy()
+            foot_targets = foot_targets[:]
             for i, side in enumerate(SIDES):
                 k = self._standing[index][side]
                 if k >= 0:
-                    foot_refs[10 * i : 10 * i + 3] += offsets[k]
-                    foot_targets[4 * i : 4 * i + 3] += offsets[k]
+                    for j, offset in enumerate(offsets[k]):
+                        foot_refs[10 * i + j] += offset
+                        foot_targets[4 * i + j] += offset
         if phase.swing_side is not None:
             elapsed = min(max(t - phase.start_s, 0.0), phase.duration_s)
             progress = elapsed / phase.duration_s
             swing = start, target = self._moved_swing(plan, index, offsets)
-            p, v, a, yaw = swing_reference(start, target, phase.duration_s, elapsed, self._swing)
-            foot_refs = foot_refs.copy() if offsets is None else foot_refs
+            p, v, a, yaw = swing_reference_floats(start, target, phase.duration_s, elapsed, self._swing)
             i = 10 * SIDES.index(phase.swing_side)
             foot_refs[i : i + 3], foot_refs[i + 3 : i + 6], foot_refs[i + 6 : i + 9], foot_refs[i + 9] = p, v, a, yaw
         yaw_left, yaw_right = foot_refs[9], foot_refs[19]
@@ -149,19 +154,19 @@ class DcmPlanner(LeafSystem):
             "contact_state": constant["contact_state"],
             "foot_targets": foot_targets,
             "foot_refs": foot_refs,
-            "torso_rpy_ref": np.array([0.0, 0.0, mean_yaw]),
-            "swing_progress": np.array([progress]),
+            "torso_rpy_ref": [0.0, 0.0, mean_yaw],
+            "swing_progress": [progress],
         }, index, swing
 
     def _moved_swing(self, plan, index, offsets):
-        """Start and target poses of the swing of contact phase ``index``, moved by ``offsets``."""
+        """Start and target poses (lists) of the swing of contact phase ``index``, moved by ``offsets``."""
         phase = plan.contact_schedule[index]
-        start, target = np.array(phase.swing_start.pose), np.array(phase.swing_target.pose)
+        start, target = list(phase.swing_start.pose), list(phase.swing_target.pose)
         if offsets is not None:
             start_k, target_k = self._swing_indices[index]
-            if start_k >= 0:
-                start[:3] += offsets[start_k]
-            target[:3] += offsets[target_k]
+            for pose, k in ((start, start_k), (target, target_k)):
+                if k >= 0:
+                    pose[:3] = [x + offset for x, offset in zip(pose, offsets[k])]
         return start, target
 
     def _update(self, context, discrete_state):
@@ -169,16 +174,15 @@ class DcmPlanner(LeafSystem):
         next_tick = (round(context.get_time() / self._period) + 1) * self._period
         offsets = None
         if self._offsets.HasValue(context):
-            offsets = self._offsets.Eval(context).reshape(-1, 3)[: len(self._plan.footsteps)]
+            offsets = self._offsets.Eval(context).reshape(-1, 3)[: len(self._plan.footsteps)].tolist()
         plan = self._plan.retimed(self._durations.Eval(context)) if self._durations.HasValue(context) else self._plan
         values, index, swing = self._sample(next_tick, offsets, plan)
-        swing_state = discrete_state.get_mutable_vector(self._swing_state)
         if offsets is not None and swing is not None:  # (the swing computed once, by _sample)
-            self._replan_swing(plan, next_tick - self._start_time_s, index, swing, values["foot_refs"], swing_state)
-        for name, value in values.items():
-            discrete_state.get_mutable_vector(self._state_index[name]).SetFromVector(value)
+            self._replan_swing(plan, next_tick - self._start_time_s, index, swing, values["foot_refs"], discrete_state)
+        for name, value in values.items():  # (set_value: one call into Drake a group)
+            discrete_state.set_value(self._state_index[name], value)
 
-    def _replan_swing(self, plan, t, index, swing, foot_refs, swing_state):
+    def _replan_swing(self, plan, t, index, swing, foot_refs, discrete_state):
         """Moves the swing foot horizontally towards its (moving) target without a jump.
 
         Each tick, a quintic from the position, velocity and acceleration of the last tick to the
@@ -196,17 +200,18 @@ class DcmPlanner(LeafSystem):
         lift, travel_end = self._swing.travel_window(phase.duration_s)
         tau = t - phase.start_s  # local time of the tick computed now
         tau_prev = tau - self._period
-        previous = swing_state.value()
+        previous = discrete_state.get_value(self._swing_state).tolist()
+        rest = [0.0, 0.0]
         if tau_prev < lift:  # travel has not begun: it starts at rest on the start position
-            p0, v0, a0, tau0 = start[:2], np.zeros(2), np.zeros(2), lift
+            p0, v0, a0, tau0 = start[:2], rest, rest, lift
         else:
             p0, v0, a0, tau0 = previous[0:2], previous[2:4], previous[4:6], tau_prev
             if travel_end - tau0 <= 2.0 * self._period:
                 target[:2] = previous[6:8]  # held: the foot is (about to be) at rest over it
         if tau <= lift:
-            p, v, a = start[:2], np.zeros(2), np.zeros(2)
+            p, v, a = start[:2], rest, rest
         elif tau >= travel_end:
-            p, v, a = target[:2], np.zeros(2), np.zeros(2)
+            p, v, a = target[:2], rest, rest
         else:
             p, v, a = quintic_to_rest_at(p0, v0, a0, target[:2], travel_end - tau0, tau - tau0)
         i = 10 * SIDES.index(phase.swing_side)
@@ -223,4 +228,4 @@ class DcmPlanner(LeafSystem):
                 z, vz, az = [target[2]], [0.0], [0.0]
             foot_refs[i + 2], foot_refs[i + 5], foot_refs[i + 8] = z[0], vz[0], az[0]
         vertical = [foot_refs[i + 2], foot_refs[i + 5], foot_refs[i + 8]]
-        swing_state.SetFromVector(np.concatenate([p, v, a, target[:2], vertical, [began_with, hurried]]))
+        discrete_state.set_value(self._swing_state, [*p, *v, *a, *target[:2], *vertical, began_with, hurried])
