@@ -481,13 +481,18 @@ class DcmTrajectory:
         phi, tl, held = self.locate(t)
         if held and t > 0.0:
             return self._waypoints[-1] + offsets[-1], self._waypoints[-1] + offsets[-1], np.zeros(3)
-        kind, v0, dv, c = self._kind[phi], self._v0[phi], self._dv[phi], self._c[phi]
-        f = polyval(self._f[kind], tl)
+        # On Python floats, coordinate by coordinate, but for the product with the map (23).
+        offsets, kind = np.asarray(offsets, dtype=float), self._kind[phi]
+        v0, dv, c = (lists[phi] for lists in self._phase_lists[:3])
+        f, sigma = polyval(self._f[kind], tl), polyval(self._sigma[kind], tl)
         alpha, beta, gamma = self._weights(phi, tl)
-        vrp = v0 + f * dv + ((1.0 - f) * offsets[phi] + f * offsets[phi + 1])
-        dcm = (v0 + polyval(self._sigma[kind], tl) * dv + gamma * c
-               + (gamma * (self.boundary_maps[1][phi] @ offsets) + alpha * offsets[phi] + beta * offsets[phi + 1]))
-        return vrp, dcm, np.zeros(3) if held else (dcm - vrp) / self.b
+        start, end = offsets[phi : phi + 2].tolist()
+        through_end = (self.boundary_maps[1][phi] @ offsets).tolist()
+        vrp = [p + f * q + ((1.0 - f) * a + f * e) for p, q, a, e in zip(v0, dv, start, end)]
+        dcm = [p + sigma * q + gamma * r + (gamma * m + alpha * a + beta * e)
+               for p, q, r, m, a, e in zip(v0, dv, c, through_end, start, end)]
+        dcm_dot = [0.0, 0.0, 0.0] if held else [(x - v) / self.b for x, v in zip(dcm, vrp)]
+        return np.array(vrp), np.array(dcm), np.array(dcm_dot)
 
     def dcm_weights(self, t) -> np.ndarray:
         """(n_wp,) scalar weights of each waypoint in ``dcm(t)``; ``A_xi(t) = kron(weights, I3)``."""

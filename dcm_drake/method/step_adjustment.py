@@ -144,8 +144,12 @@ def clamp_to_reach(position, stance: Footstep, side: str, limits: FootstepLimits
 
 
 def _clamp_to_reach(position, stance_position, stance_yaw: float, side: str, limits: FootstepLimits) -> np.ndarray:
-    """:func:`clamp_to_reach` for a stance foot at ``stance_position``, ``stance_yaw`` (scalar maths
-    on Python floats: it runs every tick)."""
+    """:func:`clamp_to_reach` for a stance foot at ``stance_position``, ``stance_yaw``."""
+    return np.array(_clamp_to_reach_floats(position, stance_position, stance_yaw, side, limits))
+
+
+def _clamp_to_reach_floats(position, stance_position, stance_yaw: float, side: str, limits: FootstepLimits) -> list:
+    """:func:`_clamp_to_reach` as a list of Python floats (scalar maths: it runs every tick)."""
     c, s = math.cos(stance_yaw), math.sin(stance_yaw)
     x, y, z = (float(value) for value in position)
     sx, sy = float(stance_position[0]), float(stance_position[1])
@@ -153,7 +157,7 @@ def _clamp_to_reach(position, stance_position, stance_yaw: float, side: str, lim
     sign = 1.0 if side == "left" else -1.0
     forward = min(max(forward, -limits.max_backward_m), limits.max_forward_m)
     lateral = sign * min(max(sign * lateral, limits.min_width_m), limits.max_width_m)
-    return np.array([sx + c * forward - s * lateral, sy + s * forward + c * lateral, z])
+    return [sx + c * forward - s * lateral, sy + s * forward + c * lateral, z]
 
 
 def stance_of(plan: WalkingPlan, k: int, moved: np.ndarray) -> Footstep:
@@ -169,15 +173,19 @@ def stance_of(plan: WalkingPlan, k: int, moved: np.ndarray) -> Footstep:
 def reachable_adjustment(plan, footsteps, k, dv, adjustments, limits, shift_following=False) -> np.ndarray:
     """``dv`` for footstep ``k`` (on top of ``adjustments``, (n_steps, 3), ``adjustments[k]`` excluded)
     changed so that the footstep lands inside ``limits`` around its (moved) stance foot."""
+    # On Python floats (it runs every tick): the same sums as on the 3-vectors, coordinate by coordinate.
     moved = footstep_positions_offsets(adjustments, shift_following)
     step = plan.footsteps[k]
-    position = step.position + moved[k] + dv
+    own = moved[k].tolist()
+    position = [p + m + d for p, m, d in zip(step.pose, own, np.asarray(dv, dtype=float).tolist())]
     if k == 0:
         stance = stance_of(plan, 0, moved)
         stance_position, stance_yaw = stance.position, stance.yaw
     else:  # stance_of(plan, k, moved), without making a Footstep
-        stance_position, stance_yaw = plan.footsteps[k - 1].position + moved[k - 1], plan.footsteps[k - 1].yaw
-    return _clamp_to_reach(position, stance_position, stance_yaw, step.side, limits) - step.position - moved[k]
+        stance = plan.footsteps[k - 1]
+        stance_position, stance_yaw = [p + m for p, m in zip(stance.pose, moved[k - 1].tolist())], stance.yaw
+    clamped = _clamp_to_reach_floats(position, stance_position, stance_yaw, step.side, limits)
+    return np.array([c - p - m for c, p, m in zip(clamped, step.pose, own)])
 
 
 @dataclasses.dataclass
@@ -233,10 +241,21 @@ def dcm_error(plan, footsteps, t, dcm, adjustments) -> np.ndarray:
 def clamped_adjustment(plan, footsteps, k, t, dcm, adjustments, limits, shift_following=False):
     """``(xi_err, dv)``: the DCM error (31) of the measured ``dcm`` at plan time ``t`` and footstep
     ``k``'s adjustment (32) for it, clamped to its reach (``adjustments``: those already made)."""
-    xi_err = dcm_error(plan, footsteps, t, dcm, adjustments)
-    dv = reachable_adjustment(plan, footsteps, k, adjustment(footsteps[k], xi_err), adjustments, limits,
-                              shift_following)
+    xi_err, _, dv = _clamped(plan, footsteps, k, t, dcm, adjustments, limits, shift_following)
     return xi_err, dv
+
+
+def _clamped(plan, footsteps, k, t, dcm, adjustments, limits, shift_following):
+    """:func:`clamped_adjustment` as ``(xi_err, dv before the clamp, dv)``."""
+    xi_err = dcm_error(plan, footsteps, t, dcm, adjustments)
+    wanted = adjustment(footsteps[k], xi_err)
+    return xi_err, wanted, reachable_adjustment(plan, footsteps, k, wanted, adjustments, limits, shift_following)
+
+
+def _norm(vector: np.ndarray) -> float:
+    """``np.linalg.norm`` of a vector, the same way (the root of its dot product), without its
+    argument handling (it costs more than the maths on a 3-vector)."""
+    return math.sqrt(vector.dot(vector))
 
 
 def next_step_catches(plan, footsteps, k, xi_err, dv, adjustments, limits, margin, shift_following=False) -> bool:
@@ -252,7 +271,7 @@ def next_step_catches(plan, footsteps, k, xi_err, dv, adjustments, limits, margi
     """
     footstep = footsteps[k]
     rest = HORIZONTAL * np.asarray(xi_err, dtype=float) - footstep.s * dv
-    if np.linalg.norm(rest) < 1e-4:
+    if _norm(rest) < 1e-4:
         return True
     if k + 1 >= len(footsteps):
         return False
@@ -265,7 +284,7 @@ def next_step_catches(plan, footsteps, k, xi_err, dv, adjustments, limits, margi
         max_width_m=limits.min_width_m + margin * (limits.max_width_m - limits.min_width_m),
     )
     caught = reachable_adjustment(plan, footsteps, k + 1, wanted, following, scaled, shift_following)
-    return bool(np.linalg.norm(caught - wanted) < 1e-3)
+    return bool(_norm(caught - wanted) < 1e-3)
 
 
 def hurried_plan(plan, footsteps, k, t, xi_err, dv, adjustments, limits, timing: StepTiming, shift_following=False):
@@ -388,13 +407,17 @@ class StepAdjustment:
     def update(self, state: AdjusterState, t: float, dcm, t_out: float | None = None) -> AdjusterState:
         """The decision at plan time ``t`` for the DCM ``dcm`` measured then. ``t_out`` (default
         ``t``): when its references are first used (the ``StepAdjuster`` stores the next tick's);
-        a hand-over starts there."""
+        a hand-over starts there.
+
+        What it leaves as it was, the new state holds as the same objects (the ``StepAdjuster``
+        writes only what changed): states are values, never changed in place."""
         t_out = t if t_out is None else t_out
         n = len(self.footsteps)
-        committed, dv, k, handover = state.committed.copy(), state.dv.copy(), state.k, state.handover
-        plan, footsteps = self.plan_for(state.durations)
+        committed, dv, k, handover, durations = state.committed, state.dv, state.k, state.handover, state.durations
+        plan, footsteps = self.plan_for(durations)
         old = None  # the references the last decision gives, if this tick changes the decision
         if k < n and t >= footsteps[k].touchdown_s:  # landed: freeze it, the next is modifiable
+            committed = committed.copy()
             committed[k] += dv
             k, dv = k + 1, np.zeros(3)
             if k < n and self._hurried(plan, k):  # it moves the DCM reference much: hand over
@@ -408,22 +431,23 @@ class StepAdjustment:
                     if old is None:
                         old = self._references(plan, footsteps, committed, k, dv, handover, t_out)
                     plan, footsteps = hurried
-                    self._footsteps.setdefault(plan.trajectory.durations.tobytes(), footsteps)
+                    durations = plan.trajectory.durations
+                    self._footsteps.setdefault(durations.tobytes(), footsteps)
                     if t < footsteps[k].touchdown_s - self.freeze_s:
                         _, dv, _ = self._adjustment(plan, footsteps, k, t, dcm, committed)
         if old is not None and self.blend_s > 0.0:  # keep the commanded VRP of (41) where it was
             new = self._references(plan, footsteps, committed, k, dv, NO_HANDOVER, t_out)
             left = handover_fade(t_out - handover[0], self.blend_s) * handover[1:]
             handover = np.r_[t_out, handover_offset(old[:2], new[:2], self.k_xi, plan.b) + left]
-        return AdjusterState(committed, dv, k, plan.trajectory.durations, handover)
+        return AdjusterState(committed, dv, k, durations, handover)
 
     def outputs(self, state: AdjusterState, t: float) -> dict:
         """The references adapted to ``state``'s adjustments (33) at plan time ``t``, ``d_phi`` (35)
         and the footstep offsets, as the ``StepAdjuster`` ports name them."""
         plan, footsteps = self.plan_for(state.durations)
         n, k = len(footsteps), state.k
-        dcm, vrp, dcm_dot = self._references(plan, footsteps, state.committed, k, state.dv, state.handover, t)
         adjustments = _all_adjustments(state.committed, k, state.dv)
+        dcm, vrp, dcm_dot = self._references_of(plan, footsteps, adjustments, state.handover, t)
         delta = adaptation(plan.trajectory, footsteps[k], t) if k < n else 0.0
         return {
             "dcm_adj": dcm,
@@ -435,8 +459,8 @@ class StepAdjustment:
 
     def _adjustment(self, plan, footsteps, k, t, dcm, committed) -> tuple[np.ndarray, np.ndarray, bool]:
         """``(xi_err, dv, clamped)``: :func:`clamped_adjustment` and whether the clamp changed it."""
-        xi_err, dv = clamped_adjustment(plan, footsteps, k, t, dcm, committed, self.limits, self.shift_following)
-        clamped = np.linalg.norm(dv - adjustment(footsteps[k], xi_err)) > 1e-9  # (1e-9: the clamp's rounding)
+        xi_err, wanted, dv = _clamped(plan, footsteps, k, t, dcm, committed, self.limits, self.shift_following)
+        clamped = _norm(dv - wanted) > 1e-9  # (1e-9: the clamp's rounding)
         return xi_err, dv, bool(clamped)
 
     def _hurried(self, plan, k) -> bool:
@@ -451,7 +475,10 @@ class StepAdjustment:
     def _references(self, plan, footsteps, committed, k, dv, handover, t):
         """``(dcm, vrp, dcm_dot)`` adapted to the adjustments (33) at plan time ``t``, the VRP plus
         what is left of a hand-over."""
-        adjustments = _all_adjustments(committed, k, dv)
+        return self._references_of(plan, footsteps, _all_adjustments(committed, k, dv), handover, t)
+
+    def _references_of(self, plan, footsteps, adjustments, handover, t):
+        """:meth:`_references` for the footstep ``adjustments`` of :func:`_all_adjustments`."""
         vrp, dcm, dcm_dot = references(plan.trajectory, t, waypoint_offsets(footsteps, adjustments))
         if t - handover[0] < self.blend_s:
             vrp = vrp + handover_fade(t - handover[0], self.blend_s) * handover[1:]

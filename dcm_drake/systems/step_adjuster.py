@@ -102,7 +102,7 @@ class StepAdjuster(LeafSystem):
 
     def _read(self, state) -> AdjusterState:
         n = len(self._method.footsteps)
-        value = {name: state.get_vector(index).value().copy() for name, index in self._state.items()}
+        value = {name: np.array(state.get_value(index)) for name, index in self._state.items()}  # (copies)
         return AdjusterState(value["committed"].reshape(-1, 3)[:n], value["dv"], int(value["k"][0]),
                              value["durations"], value["handover"])
 
@@ -110,11 +110,16 @@ class StepAdjuster(LeafSystem):
         # On the tick grid; the update at t_k stores the references for the next tick (see above).
         tick = round(context.get_time() / self._period)
         t, t_next = tick * self._period - self._start, (tick + 1) * self._period - self._start
-        decided = self._method.update(self._read(state), t, self._dcm.Eval(context), t_out=t_next)
+        before = self._read(state)
+        decided = self._method.update(before, t, self._dcm.Eval(context), t_out=t_next)
         for name, value in self._method.outputs(decided, t_next).items():
             if value.size:
-                state.get_mutable_vector(self._outputs[name]).SetFromVector(value)
+                state.set_value(self._outputs[name], value)  # (set_value: one call into Drake a group)
+        # The update passes on what it does not change (the same objects), and the state to update
+        # starts as the current state: only what changed is written.
         for name, index in self._state.items():
-            value = np.atleast_1d(np.asarray(getattr(decided, name), dtype=float)).ravel()
-            if value.size:
-                state.get_mutable_vector(index).SetFromVector(value)
+            value = getattr(decided, name)
+            if value is not getattr(before, name):
+                value = np.atleast_1d(np.asarray(value, dtype=float)).ravel()
+                if value.size:
+                    state.set_value(index, value)
