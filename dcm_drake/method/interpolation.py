@@ -158,7 +158,7 @@ def sigma_coefficients(order: int, duration: float, b: float) -> np.ndarray:
 def polyval(coeffs, t):
     """Evaluates a polynomial in increasing powers at ``t`` (a float or an array), by Horner."""
     result = 0.0 * t
-    for c in coeffs[::-1]:
+    for c in reversed(coeffs):  # (no reversed copy: it runs several times a tick)
         result = result * t + c
     return result
 

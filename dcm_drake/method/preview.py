@@ -347,15 +347,15 @@ class DcmTrajectory:
         phi, tl, held = self.locate(t)
         if held:
             return self.vrp(t).tolist(), self.dcm(t).tolist(), self.dcm_dot(t).tolist()
-        kind = self._kind[phi]
-        v0, dv, c = (lists[phi] for lists in self._phase_lists[:3])
+        kind, (v0, dv, c, _) = self._kind[phi], self._phase_lists
+        (x, y, z), (dx, dy, dz), (cx, cy, cz) = v0[phi], dv[phi], c[phi]  # (unpacked: cheaper than loops)
         gamma = math.exp((tl - self._duration_list[phi]) / self.b)
-        f, sigma, sigma_dot = (polyval(coeffs[kind], tl) for coeffs in (self._f, self._sigma, self._sigma_dot))
+        f, sigma, sigma_dot = polyval(self._f[kind], tl), polyval(self._sigma[kind], tl), polyval(self._sigma_dot[kind], tl)
         rate = gamma / self.b
         return (
-            [p + f * q for p, q in zip(v0, dv)],
-            [p + sigma * q + gamma * r for p, q, r in zip(v0, dv, c)],
-            [sigma_dot * q + rate * r for q, r in zip(dv, c)],
+            [x + f * dx, y + f * dy, z + f * dz],  # (5)
+            [x + sigma * dx + gamma * cx, y + sigma * dy + gamma * cy, z + sigma * dz + gamma * cz],  # (10)
+            [sigma_dot * dx + rate * cx, sigma_dot * dy + rate * cy, sigma_dot * dz + rate * cz],
         )
 
     @functools.cached_property
@@ -416,24 +416,27 @@ class DcmTrajectory:
         """:meth:`com_and_velocity` as lists of Python floats (see :meth:`evaluate_floats`)."""
         K = self._default_com_list if com0 is None else self._com_phase_constants(com0).tolist()
         phi, tl, held = self.locate(t)
-        kind = self._kind[phi]
-        v0, dv, c = (lists[phi] for lists in self._phase_lists[:3])
+        kind, (v0, dv, c, last) = self._kind[phi], self._phase_lists
+        v0, dv, c = v0[phi], dv[phi], c[phi]
         if held and t <= 0.0:
             rho0, decay = self._rho[kind][0], self._decay[kind]
             return [k + p + rho0 * q + 0.5 * r * decay for k, p, q, r in zip(K[0], v0, dv, c)], [0.0, 0.0, 0.0]
         if held:  # after the end the DCM rests on the last waypoint; the CoM converges to it
             decay = math.exp(-(float(t) - self.duration) / self.b)
             rate = -decay / self.b
-            offset = [k - w for k, w in zip(K[-1], self._phase_lists[3])]
-            return [w + decay * o for w, o in zip(self._phase_lists[3], offset)], [rate * o for o in offset]
+            offset = [k - w for k, w in zip(K[-1], last)]
+            return [w + decay * o for w, o in zip(last, offset)], [rate * o for o in offset]
         rising = math.exp((tl - self._duration_list[phi]) / self.b)
         falling = math.exp(-tl / self.b)
         rho, rho_dot = polyval(self._rho[kind], tl), polyval(self._rho_dot[kind], tl)
         rising_rate, falling_rate = rising / self.b, falling / self.b
-        half_c = [0.5 * r for r in c]
+        (x, y, z), (dx, dy, dz), (kx, ky, kz) = v0, dv, K[phi]  # (unpacked: cheaper than loops)
+        hx, hy, hz = 0.5 * c[0], 0.5 * c[1], 0.5 * c[2]
         return (
-            [p + rho * q + rising * h + falling * k for p, q, h, k in zip(v0, dv, half_c, K[phi])],
-            [rho_dot * q + rising_rate * h - falling_rate * k for q, h, k in zip(dv, half_c, K[phi])],
+            [x + rho * dx + rising * hx + falling * kx, y + rho * dy + rising * hy + falling * ky,
+             z + rho * dz + rising * hz + falling * kz],
+            [rho_dot * dx + rising_rate * hx - falling_rate * kx, rho_dot * dy + rising_rate * hy - falling_rate * ky,
+             rho_dot * dz + rising_rate * hz - falling_rate * kz],
         )
 
     @functools.cached_property
@@ -482,8 +485,8 @@ class DcmTrajectory:
         if held and t > 0.0:
             return self._waypoints[-1] + offsets[-1], self._waypoints[-1] + offsets[-1], np.zeros(3)
         # On Python floats, coordinate by coordinate, but for the product with the map (23).
-        offsets, kind = np.asarray(offsets, dtype=float), self._kind[phi]
-        v0, dv, c = (lists[phi] for lists in self._phase_lists[:3])
+        offsets, kind, (v0, dv, c, _) = np.asarray(offsets, dtype=float), self._kind[phi], self._phase_lists
+        v0, dv, c = v0[phi], dv[phi], c[phi]
         f, sigma = polyval(self._f[kind], tl), polyval(self._sigma[kind], tl)
         alpha, beta, gamma = self._weights(phi, tl)
         start, end = offsets[phi : phi + 2].tolist()

@@ -101,12 +101,12 @@ def swing_reference_floats(start: list, target: list, duration: float, t: float,
     travel_time = travel_end - travel_start
     q, dq, ddq = _quintic((t - travel_start) / travel_time)
     dq, ddq = dq / travel_time, ddq / travel_time**2
-    delta = [p1 - p0 for p0, p1 in zip(start[:3], target[:3])]
-    position = [p0 + q * d for p0, d in zip(start[:3], delta)]
-    velocity, acceleration = [dq * d for d in delta], [ddq * d for d in delta]
+    (x0, y0, z0), (x1, y1, z1) = start[:3], target[:3]  # (unpacked: cheaper than loops)
+    dx, dy, dz = x1 - x0, y1 - y0, z1 - z0
+    position = [x0 + q * dx, y0 + q * dy, z0 + q * dz]
+    velocity, acceleration = [dq * dx, dq * dy, dq * dz], [ddq * dx, ddq * dy, ddq * dz]
     if lift > 0.0:
         # Vertical: rise from z0 to the top, stay, lower to zT; horizontal: only at the top.
-        z0, z1 = start[2], target[2]
         top = max(z0, z1) + params.apex_height_m
         if t < lift:
             h, dh, ddh = _quintic(t / lift)
@@ -154,7 +154,7 @@ def quintic_to_rest_at(p0, v0, a0, p1, duration: float, t: float) -> tuple[list,
     t, t2 = float(t), float(t) * float(t)
     t3, t4 = t2 * t, t2 * t2
     p, v, a = [], [], []
-    for x0, dx0, ddx0, x1 in zip(*(_floats(value) for value in (p0, v0, a0, p1))):
+    for x0, dx0, ddx0, x1 in zip(_floats(p0), _floats(v0), _floats(a0), _floats(p1)):
         d, e, f = x1 - x0 - dx0 * T - 0.5 * ddx0 * T * T, -dx0 - ddx0 * T, -ddx0
         c3 = (10.0 * d - 4.0 * e * T + 0.5 * f * T2) / T3
         c4 = (-15.0 * d + 7.0 * e * T - f * T2) / (T3 * T)

@@ -25,6 +25,8 @@ OUTPUT_SIZES = {
 }
 
 
+_FOOT_REFS = list(OUTPUT_SIZES).index("foot_refs")  # its place in the values _sample returns
+
 # A hurried swing comes down this long before its touchdown: a fast descent tracks a few mm high,
 # and a foot still in the air when the controller counts it in contact is pushed away.
 HURRIED_SETTLE_S = 0.03
@@ -80,6 +82,7 @@ class DcmPlanner(LeafSystem):
         for name, value in self.sample(0.0).items():
             self._state_index[name] = self.DeclareDiscreteState(BasicVector(value))
             self.DeclareStateOutputPort(name, self._state_index[name])
+        self._state_groups = [self._state_index[name] for name in OUTPUT_SIZES]  # in _sample's order
         # The swing foot's horizontal position, velocity, acceleration at the last update, and its
         # target then: the swing is replanned from them whenever the target moves (see _update);
         # then its height, vertical velocity and acceleration, the touchdown time the swing began
@@ -112,12 +115,12 @@ class DcmPlanner(LeafSystem):
         stores; with them, the update replans the swing foot's path smoothly."""
         offsets = None if offsets is None else np.asarray(offsets, dtype=float).reshape(-1, 3).tolist()
         values = self._sample(time, offsets, plan)[0]
-        return {name: np.array(value, dtype=float) for name, value in values.items()}
+        return {name: np.array(value, dtype=float) for name, value in zip(OUTPUT_SIZES, values)}
 
     def _sample(self, time, offsets, plan):
-        """:meth:`sample` as lists of Python floats (the update's path: on floats, per coordinate,
-        several times cheaper than numpy calls on tiny arrays), for ``offsets`` as a list of
-        3-lists; and the contact phase's index and its swing's moved ``(start, target)`` (None in
+        """:meth:`sample` as lists of Python floats, in the order of ``OUTPUT_SIZES`` (the update's
+        path: on floats, per coordinate, several times cheaper than numpy calls on tiny arrays), for
+        ``offsets`` as a list of 3-lists; and the contact phase's index and its swing's moved ``(start, target)`` (None in
         double support), for the update's swing replanning."""
         t = float(time) - self._start_time_s
         swing = None
@@ -145,18 +148,9 @@ class DcmPlanner(LeafSystem):
             foot_refs[i : i + 3], foot_refs[i + 3 : i + 6], foot_refs[i + 6 : i + 9], foot_refs[i + 9] = p, v, a, yaw
         yaw_left, yaw_right = foot_refs[9], foot_refs[19]
         mean_yaw = yaw_left + 0.5 * math.remainder(yaw_right - yaw_left, math.tau)
-        return {
-            "vrp_ref": vrp,
-            "dcm_ref": dcm,
-            "dcm_ref_dot": dcm_dot,
-            "com_ref": com,
-            "com_ref_dot": com_dot,
-            "contact_state": constant["contact_state"],
-            "foot_targets": foot_targets,
-            "foot_refs": foot_refs,
-            "torso_rpy_ref": [0.0, 0.0, mean_yaw],
-            "swing_progress": [progress],
-        }, index, swing
+        values = (vrp, dcm, dcm_dot, com, com_dot, constant["contact_state"], foot_targets, foot_refs,
+                  [0.0, 0.0, mean_yaw], [progress])
+        return values, index, swing
 
     def _moved_swing(self, plan, index, offsets):
         """Start and target poses (lists) of the swing of contact phase ``index``, moved by ``offsets``."""
@@ -178,9 +172,10 @@ class DcmPlanner(LeafSystem):
         plan = self._plan.retimed(self._durations.Eval(context)) if self._durations.HasValue(context) else self._plan
         values, index, swing = self._sample(next_tick, offsets, plan)
         if offsets is not None and swing is not None:  # (the swing computed once, by _sample)
-            self._replan_swing(plan, next_tick - self._start_time_s, index, swing, values["foot_refs"], discrete_state)
-        for name, value in values.items():  # (set_value: one call into Drake a group)
-            discrete_state.set_value(self._state_index[name], value)
+            self._replan_swing(plan, next_tick - self._start_time_s, index, swing, values[_FOOT_REFS], discrete_state)
+        # set_value: one call into Drake a group; from an array, as converting a list costs more.
+        for group, value in zip(self._state_groups, values):
+            discrete_state.set_value(group, np.array(value))
 
     def _replan_swing(self, plan, t, index, swing, foot_refs, discrete_state):
         """Moves the swing foot horizontally towards its (moving) target without a jump.
@@ -228,4 +223,4 @@ class DcmPlanner(LeafSystem):
                 z, vz, az = [target[2]], [0.0], [0.0]
             foot_refs[i + 2], foot_refs[i + 5], foot_refs[i + 8] = z[0], vz[0], az[0]
         vertical = [foot_refs[i + 2], foot_refs[i + 5], foot_refs[i + 8]]
-        discrete_state.set_value(self._swing_state, [*p, *v, *a, *target[:2], *vertical, began_with, hurried])
+        discrete_state.set_value(self._swing_state, np.array([*p, *v, *a, *target[:2], *vertical, began_with, hurried]))
