@@ -255,10 +255,12 @@ class DcmTrajectory:
         for array in (self.dcm_phase_start, self.dcm_phase_end, self._c):
             array.setflags(write=False)
 
-    def _weights(self, phi, t) -> tuple[float, float, float]:
-        """``(alpha, beta, gamma)`` of (10) for phase ``phi`` at local time ``t``."""
+    def _weights(self, phi, t, sigma_t=None) -> tuple[float, float, float]:
+        """``(alpha, beta, gamma)`` of (10) for phase ``phi`` at local time ``t`` (``sigma_t``:
+        ``sigma(t)``, if the caller has it already)."""
         kind = self._kind[phi]
-        sigma_t, sigma_end = polyval(self._sigma[kind], t), self._sigma_end[kind]
+        sigma_t = polyval(self._sigma[kind], t) if sigma_t is None else sigma_t
+        sigma_end = self._sigma_end[kind]
         gamma = math.exp((t - self._duration_list[phi]) / self.b)
         alpha = 1.0 - sigma_t - gamma * (1.0 - sigma_end)
         beta = sigma_t - gamma * sigma_end
@@ -488,14 +490,16 @@ class DcmTrajectory:
         offsets, kind, (v0, dv, c, _) = np.asarray(offsets, dtype=float), self._kind[phi], self._phase_lists
         v0, dv, c = v0[phi], dv[phi], c[phi]
         f, sigma = polyval(self._f[kind], tl), polyval(self._sigma[kind], tl)
-        alpha, beta, gamma = self._weights(phi, tl)
+        alpha, beta, gamma = self._weights(phi, tl, sigma)
         start, end = offsets[phi : phi + 2].tolist()
         through_end = (self.boundary_maps[1][phi] @ offsets).tolist()
         vrp = [p + f * q + ((1.0 - f) * a + f * e) for p, q, a, e in zip(v0, dv, start, end)]
         dcm = [p + sigma * q + gamma * r + (gamma * m + alpha * a + beta * e)
                for p, q, r, m, a, e in zip(v0, dv, c, through_end, start, end)]
-        dcm_dot = [0.0, 0.0, 0.0] if held else [(x - v) / self.b for x, v in zip(dcm, vrp)]
-        return np.array(vrp), np.array(dcm), np.array(dcm_dot)
+        if held:
+            return np.array(vrp), np.array(dcm), np.zeros(3)
+        (vx, vy, vz), (x, y, z), b = vrp, dcm, self.b
+        return np.array(vrp), np.array(dcm), np.array([(x - vx) / b, (y - vy) / b, (z - vz) / b])
 
     def dcm_weights(self, t) -> np.ndarray:
         """(n_wp,) scalar weights of each waypoint in ``dcm(t)``; ``A_xi(t) = kron(weights, I3)``."""
