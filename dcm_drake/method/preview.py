@@ -352,7 +352,8 @@ class DcmTrajectory:
         kind, (v0, dv, c, _) = self._kind[phi], self._phase_lists
         (x, y, z), (dx, dy, dz), (cx, cy, cz) = v0[phi], dv[phi], c[phi]  # (unpacked: cheaper than loops)
         gamma = math.exp((tl - self._duration_list[phi]) / self.b)
-        f, sigma, sigma_dot = polyval(self._f[kind], tl), polyval(self._sigma[kind], tl), polyval(self._sigma_dot[kind], tl)
+        f, sigma = polyval(self._f[kind], tl), polyval(self._sigma[kind], tl)
+        sigma_dot = polyval(self._sigma_dot[kind], tl)
         rate = gamma / self.b
         return (
             [x + f * dx, y + f * dy, z + f * dz],  # (5)

@@ -446,46 +446,47 @@ def plan_walk(
     """
     if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
         raise ValueError(f"n_steps must be an integer >= 1, got {n_steps!r}")
-    step_length, lateral_step, step_height, turn_per_step, start_yaw = (
-        _check_finite(name, value)
-        for name, value in (
-            ("step_length", step_length),
-            ("lateral_step", lateral_step),
-            ("step_height", step_height),
-            ("turn_per_step", turn_per_step),
-            ("start_yaw", start_yaw),
-        )
-    )
+    step_length = _check_finite("step_length", step_length)
+    lateral_step = _check_finite("lateral_step", lateral_step)
+    step_height = _check_finite("step_height", step_height)
+    turn_per_step = _check_finite("turn_per_step", turn_per_step)
+    start_yaw = _check_finite("start_yaw", start_yaw)
     half_width = 0.5 * _check_positive("step_width", step_width)
     if first_swing is None:
         sideways = lateral_step if lateral_step != 0.0 else turn_per_step
         first_swing = "left" if sideways > 0.0 else "right"
     side = _check_side(first_swing)
 
-    # On Python floats: for a dozen footsteps, cheaper than numpy calls on 3-vectors.
-    x, y, z = (_check_finite("start_position", value) for value in np.asarray(start_position, dtype=float).reshape(3))
-    yaw, poses = start_yaw, []
-
-    def foot(side_):  # the frame's position + Rz(yaw) [0, +-half_width, 0]
-        offset = half_width if side_ == "left" else -half_width
-        c, s = math.cos(yaw), math.sin(yaw)
-        poses.append((side_, x - s * offset, y + c * offset, z, yaw))
-
-    foot("left")
-    foot("right")
+    # On Python floats: for a dozen footsteps, cheaper than numpy calls on 3-vectors. Each foot
+    # lands at the frame's position + Rz(yaw) [0, +-half_width, 0].
+    x, y, z = _check_position("start_position", start_position)
+    yaw = start_yaw
+    c, s = math.cos(yaw), math.sin(yaw)
+    poses = [("left", x - s * half_width, y + c * half_width, z, yaw),
+             ("right", x + s * half_width, y - c * half_width, z, yaw)]
     for k in range(n_steps):
         if not (close_feet and k == n_steps - 1):
             yaw += turn_per_step
             c, s = math.cos(yaw), math.sin(yaw)  # + Rz(yaw) [step_length, lateral_step, step_height]
             x, y, z = x + (c * step_length - s * lateral_step), y + (s * step_length + c * lateral_step), z + step_height
-        foot(side)
-        side = _other(side)
+        offset = half_width if side == "left" else -half_width
+        poses.append((side, x - s * offset, y + c * offset, z, yaw))
+        side = "right" if side == "left" else "left"
     if not _all_finite(poses):
         raise ValueError(f"the walk's footsteps are not finite (a step or turn too large): {poses}")
     initial_left, initial_right, *footsteps = Footstep._many_of_floats(poses)
     return plan_from_footsteps(
         footsteps, initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits
     )
+
+
+def _check_position(name: str, position) -> tuple[float, float, float]:
+    """A finite 3-vector as three Python floats (a tuple of three numbers without numpy)."""
+    if type(position) is tuple and len(position) == 3:
+        values = position
+    else:
+        values = np.asarray(position, dtype=float).reshape(3).tolist()
+    return tuple(_check_finite(name, value) for value in values)
 
 
 def _all_finite(poses) -> bool:

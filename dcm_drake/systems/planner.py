@@ -120,8 +120,8 @@ class DcmPlanner(LeafSystem):
     def _sample(self, time, offsets, plan):
         """:meth:`sample` as lists of Python floats, in the order of ``OUTPUT_SIZES`` (the update's
         path: on floats, per coordinate, several times cheaper than numpy calls on tiny arrays), for
-        ``offsets`` as a list of 3-lists; and the contact phase's index and its swing's moved ``(start, target)`` (None in
-        double support), for the update's swing replanning."""
+        ``offsets`` as a list of 3-lists; and the contact phase's index and its swing's moved
+        ``(start, target)`` (None in double support), for the update's swing replanning."""
         t = float(time) - self._start_time_s
         swing = None
         plan = plan or self._plan
