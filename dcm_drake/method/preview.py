@@ -87,20 +87,25 @@ def start_dcms(poly: PhasePolynomials, waypoints: np.ndarray, first_phase: int =
     """:func:`backward_iteration` as a flat list ``[x, y, z, x, y, z, ...]`` of Python floats."""
     n_phi = waypoints.shape[0] - 1
     kind_list = range(first_phase, n_phi) if kinds is None else kinds[first_phase:].tolist()
-    weights = (array.tolist() for array in (poly.alpha0, poly.beta0, poly.gamma0))
-    return start_dcms_flat(waypoints[first_phase:].ravel().tolist(), kind_list, *weights)
+    return start_dcms_flat(waypoints[first_phase:].ravel().tolist(), phase_weight_triples(poly, kind_list))
 
 
-def start_dcms_flat(flat: list, kind_list, alpha0: list, beta0: list, gamma0: list) -> list:
+def phase_weight_triples(poly: PhasePolynomials, kind_list) -> list:
+    """``[(alpha0, beta0, gamma0), ...]``: the weights of (15) of each phase, phase j's in row
+    ``kind_list[j]`` of ``poly``, as Python floats."""
+    alpha0, beta0, gamma0 = poly.alpha0.tolist(), poly.beta0.tolist(), poly.gamma0.tolist()
+    return [(alpha0[kind], beta0[kind], gamma0[kind]) for kind in kind_list]
+
+
+def start_dcms_flat(flat: list, weights: list) -> list:
     """:func:`start_dcms` from the waypoints as a flat list ``[x, y, z, x, ...]`` of Python floats,
-    phase j's weights of (15) in entry ``kind_list[j]`` of the weight lists."""
+    with the :func:`phase_weight_triples` of their phases."""
     if len(flat) < 6:
         return []
     # On Python floats (~0.3 us a phase): numpy calls on 3-vectors would cost more than the maths.
     x, y, z = flat[-3:]
     backwards = []
-    for i, kind in zip(range(len(flat) - 6, -1, -3), reversed(kind_list)):  # v_wp,phi: flat[i : i + 3]
-        al, be, g = alpha0[kind], beta0[kind], gamma0[kind]
+    for i, (al, be, g) in zip(range(len(flat) - 6, -1, -3), reversed(weights)):  # v_wp,phi: flat[i : i + 3]
         # (15): xi_0,phi = alpha0 v_phi + beta0 v_phi+1 + gamma0 xi_T,phi, with xi_T,phi = xi_0,phi+1 (18)
         x = (flat[i] * al + flat[i + 3] * be) + g * x
         y = (flat[i + 1] * al + flat[i + 4] * be) + g * y
@@ -137,8 +142,9 @@ class PhaseTable(NamedTuple):
         poly: the :func:`phase_polynomials` of the distinct durations; kinds, kind_list: its row
             per phase; durations, duration_list: the phase durations; starts: the n_phi + 1 phase
             start times, ending with the duration; polynomials: ``poly.polynomials`` as lists (7,
-            rows, coefficients); sigma_end, alpha0, beta0, gamma0: those of ``poly`` as lists;
-            sigma_end_column: ``poly.sigma_end`` per phase, (n_phi, 1).
+            rows, coefficients); sigma_end, gamma0: those of ``poly`` as lists; weights: the
+            :func:`phase_weight_triples` of the phases; sigma_end_column: ``poly.sigma_end`` per
+            phase, (n_phi, 1).
     """
 
     poly: PhasePolynomials
@@ -149,9 +155,8 @@ class PhaseTable(NamedTuple):
     starts: list
     polynomials: list
     sigma_end: list
-    alpha0: list
-    beta0: list
     gamma0: list
+    weights: list
     sigma_end_column: np.ndarray
 
     @classmethod
@@ -160,18 +165,18 @@ class PhaseTable(NamedTuple):
         ``poly`` (default: row phi)."""
         durations = np.asarray(durations, dtype=float)
         kinds = np.arange(durations.size) if kinds is None else kinds
-        duration_list = durations.tolist()
+        duration_list, kind_list = durations.tolist(), kinds.tolist()
         return cls(
-            poly, kinds, kinds.tolist(), durations, duration_list,
+            poly, kinds, kind_list, durations, duration_list,
             list(itertools.accumulate(duration_list, initial=0.0)), poly.polynomials.tolist(),
-            *(array.tolist() for array in (poly.sigma_end, poly.alpha0, poly.beta0, poly.gamma0)),
+            poly.sigma_end.tolist(), poly.gamma0.tolist(), phase_weight_triples(poly, kind_list),
             poly.sigma_end[kinds][:, None],
         )
 
     def start_dcms(self, flat: list, first_phase: int = 0) -> list:
         """:func:`start_dcms` for phases ``first_phase ..`` from the waypoints ``first_phase ..`` as
         a flat list of Python floats."""
-        return start_dcms_flat(flat, self.kind_list[first_phase:], self.alpha0, self.beta0, self.gamma0)
+        return start_dcms_flat(flat, self.weights[first_phase:])
 
 
 def _elementwise(method):

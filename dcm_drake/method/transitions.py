@@ -16,7 +16,12 @@ from __future__ import annotations
 import numpy as np
 
 from dcm_drake.method.interpolation import phase_polynomials
-from dcm_drake.method.preview import boundary_dcm_maps, check_waypoints_and_durations, start_dcms_flat
+from dcm_drake.method.preview import (
+    boundary_dcm_maps,
+    check_waypoints_and_durations,
+    phase_weight_triples,
+    start_dcms_flat,
+)
 
 _I3 = np.eye(3)
 
@@ -65,24 +70,22 @@ def solve_d2_waypoint(v_wp: np.ndarray, poly, kinds=None) -> tuple[np.ndarray, n
     ``kinds[phi]`` (default: row phi). Returns ``v_wp`` and the phase start DCMs (n_phi, 3) of the
     backward iteration, which the solve runs anyway.
     """
-    kind_list = list(range(v_wp.shape[0] - 1)) if kinds is None else kinds.tolist()
-    weights = (array.tolist() for array in (poly.alpha0, poly.beta0, poly.gamma0))
-    flat, starts = solve_d2_flat(v_wp.ravel().tolist(), kind_list, *weights)
+    kind_list = range(v_wp.shape[0] - 1) if kinds is None else kinds.tolist()
+    flat, starts = solve_d2_flat(v_wp.ravel().tolist(), phase_weight_triples(poly, kind_list))
     v_wp[1] = flat[3:6]
     return v_wp, np.array(starts, dtype=float).reshape(-1, 3)
 
 
-def solve_d2_flat(flat: list, kind_list, alpha0: list, beta0: list, gamma0: list) -> tuple[list, list]:
+def solve_d2_flat(flat: list, weights: list) -> tuple[list, list]:
     """:func:`solve_d2_waypoint` on the waypoints as a flat list ``[x, y, z, x, ...]`` of Python
-    floats, set in place, phase phi's weights of (15) in entry ``kind_list[phi]`` of the weight
-    lists; returns the list and the phase start DCMs, flat too."""
+    floats, set in place, with the :func:`~dcm_drake.method.preview.phase_weight_triples` of their
+    phases; returns the list and the phase start DCMs, flat too."""
     # B_wp is the identity but for its second block row, so (26) reduces to solving that row, D2:
     # xi_0,1 = v_wp,1. Waypoint 2 enters only phases 1 and 2, so with xi_0,3 from the backward
     # iteration of the later phases, (15) for phases 2 and 1 gives
     #   xi_0,1 = alpha0_1 v_1 + beta0_1 v_2 + gamma0_1 (alpha0_2 v_2 + beta0_2 v_3 + gamma0_2 xi_0,3).
-    k1, k2 = kind_list[:2]
-    (a1, a2), (b1, b2), (g1, g2) = (alpha0[k1], alpha0[k2]), (beta0[k1], beta0[k2]), (gamma0[k1], gamma0[k2])
-    later = start_dcms_flat(flat[6:], kind_list[2:], alpha0, beta0, gamma0)  # xi_0,3 .. xi_0,n_phi
+    (a1, b1, g1), (a2, b2, g2) = weights[:2]
+    later = start_dcms_flat(flat[6:], weights[2:])  # xi_0,3 .. xi_0,n_phi
     v1, v3 = flat[0:3], flat[6:9]
     xi_0_3 = later[:3] if later else v3  # (two phases: xi_0,3 is the last waypoint, (17))
     # Per coordinate, in Python floats: three numbers each, not worth numpy calls.

@@ -336,26 +336,27 @@ def plan_from_footsteps(
     # and its PhaseTable is kept for the timing. D2 and the backward iteration run on Python floats.
     kind_durations = (0.5 * timing.initial_transfer_s, timing.single_support_s, timing.double_support_s,
                       timing.final_transfer_s)
-    table = _walk_table(check_order(order), kind_durations, b, len(footsteps))
-    flat, starts = solve_d2_flat(flat, table.kind_list, table.alpha0, table.beta0, table.gamma0)
+    table, doubles = _walk_timing(check_order(order), kind_durations, b, len(footsteps))
+    flat, starts = solve_d2_flat(flat, table.weights)
     waypoints, dcm_phase_start = (np.array(values, dtype=float).reshape(-1, 3) for values in (flat, starts))
     trajectory = DcmTrajectory.from_table(waypoints, table, dcm_phase_start)
-    schedule = _contact_schedule(table.starts, footsteps, stances, initial_feet)
+    schedule = _contact_schedule(table.starts, footsteps, stances, initial_feet, doubles)
     return WalkingPlan(trajectory, footsteps, initial_feet, final_feet, schedule, timing, dz_vrp)
 
 
 @functools.lru_cache(maxsize=64)
-def _walk_table(order: int, kind_durations: tuple, b: float, n_steps: int) -> PhaseTable:
-    """The :class:`PhaseTable` of an ``n_steps`` walk whose four phase durations (init-a/b, single,
-    double, final) are ``kind_durations``, its polynomials computed for those four only (read-only,
-    kept: a program plans many walks with one timing, and step-timing adaptation re-plans online)."""
+def _walk_timing(order: int, kind_durations: tuple, b: float, n_steps: int) -> tuple[PhaseTable, tuple]:
+    """The :class:`PhaseTable` and :func:`_double_supports` of an ``n_steps`` walk whose four phase
+    durations (init-a/b, single, double, final) are ``kind_durations``, its polynomials computed for
+    those four only (read-only, kept: a program plans many walks with one timing, and step-timing
+    adaptation re-plans online)."""
     kind_table = np.array(kind_durations, dtype=float)
     poly = phase_polynomials(order, kind_table, b)
     kinds = _phase_kinds(n_steps)
     table = PhaseTable.of(poly, kind_table[kinds], kinds)
     for array in (*poly[:5], table.kinds, table.durations, table.sigma_end_column):
         array.setflags(write=False)
-    return table
+    return table, _double_supports(table.starts, n_steps)
 
 
 def _stances(footsteps, initial_feet) -> tuple:
@@ -394,26 +395,37 @@ def _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel) -> 
     return flat
 
 
-def _contact_schedule(phase_starts, footsteps, stances, initial_feet) -> tuple[ContactPhase, ...]:
+def _contact_schedule(phase_starts, footsteps, stances, initial_feet, doubles=None) -> tuple[ContactPhase, ...]:
     """Double support for the initial transfer, then single support k, double support k, ... final.
 
     ``phase_starts``: the trajectory's (n_phi + 1) phase start times, ending with its duration; the
-    last double support is the final transfer, so it ends with the plan.
+    last double support is the final transfer, so it ends with the plan. ``doubles``: their
+    :func:`_double_supports`, if kept for the timing.
     """
     t = phase_starts
-    # tuple.__new__ with all six fields: the NamedTuple without its argument handling (a walk has
-    # dozens of phases, and step-timing adaptation builds schedules online).
-    make, double = tuple.__new__, ("double", None, None, None)
-    schedule = [make(ContactPhase, (0.0, t[2], *double))]
+    doubles = _double_supports(t, len(footsteps)) if doubles is None else doubles
+    schedule = [doubles[0]]
     swing_from = dict(initial_feet)
-    for i, step, stance in zip(range(2, len(t), 2), footsteps, stances):  # i: phase of single support k
+    for i, step, stance, double in zip(range(2, len(t), 2), footsteps, stances, doubles[1:]):  # i: single support k
         side = step.side
-        schedule += (
-            make(ContactPhase, (t[i], t[i + 1], stance.side, side, swing_from[side], step)),
-            make(ContactPhase, (t[i + 1], t[i + 2], *double)),
-        )
+        schedule += _phase((t[i], t[i + 1], stance.side, side, swing_from[side], step)), double
         swing_from[side] = step
     return tuple(schedule)
+
+
+def _double_supports(phase_starts, n_steps: int) -> tuple[ContactPhase, ...]:
+    """The double-support phases of an ``n_steps`` walk: the initial transfer, then the one after
+    each single support (the last one the final transfer). Functions of the timing alone (and
+    immutable): a walk's are kept with its timing."""
+    t = phase_starts
+    return (_phase((0.0, t[2], "double", None, None, None)),
+            *(_phase((t[i + 1], t[i + 2], "double", None, None, None)) for i in range(2, 2 * n_steps + 1, 2)))
+
+
+def _phase(fields: tuple) -> ContactPhase:
+    """A ContactPhase of all six fields, without the NamedTuple's argument handling (a walk has
+    dozens of phases, and step-timing adaptation builds schedules online)."""
+    return tuple.__new__(ContactPhase, fields)
 
 
 def plan_walk(
