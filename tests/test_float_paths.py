@@ -1,0 +1,161 @@
+"""The 1 kHz paths on Python floats and the planning layer's tables, against the straightforward
+numpy forms of the same equations (bit for bit where they do the same operations) and the ODEs."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from conftest import rk4
+from test_preview import plans as trajectories  # random DcmTrajectory plans
+from dcm_drake import DcmTrajectory, plan_walk
+from dcm_drake.method.interpolation import phase_polynomials, polyval
+from dcm_drake.method.preview import PhaseTable, backward_iteration, start_dcms
+from dcm_drake.method.step_adjustment import StepAdjustment
+from dcm_drake.method.swing import SwingParams, evaluate_quintic, quintic_to_rest, quintic_to_rest_at, swing_reference
+from dcm_drake.method.swing import swing_reference_floats
+from dcm_drake.method.transitions import solve_d2_waypoint, waypoint_boundary_matrix
+
+B = math.sqrt(0.94 / 9.81)
+
+
+def times_of(traj, n=41):
+    return np.linspace(-0.2, traj.duration + 0.2, n).tolist() + traj.phase_start_times.tolist()
+
+
+def numpy_references(traj, t):
+    """(5), (10) and its derivative with numpy 3-vectors, as the paper writes them: the form the
+    float path replaced."""
+    phi, tl, held = traj.locate(t)
+    kind, v0, dv, c = traj._kind[phi], traj._v0[phi], traj._dv[phi], traj._c[phi]
+    gamma = math.exp((tl - traj._duration_list[phi]) / traj.b)
+    return (v0 + polyval(traj._f[kind], tl) * dv,
+            v0 + polyval(traj._sigma[kind], tl) * dv + gamma * c,
+            polyval(traj._sigma_dot[kind], tl) * dv + (gamma / traj.b) * c)
+
+
+@settings(max_examples=40, deadline=None)
+@given(trajectories())
+def test_evaluate_on_floats_is_the_numpy_form_bit_for_bit(traj):
+    for t in times_of(traj):
+        fast = traj.evaluate_floats(t)
+        assert [np.array(x).tolist() for x in traj.evaluate(t)] == list(fast)
+        if not traj.locate(t)[2]:
+            assert [x.tolist() for x in numpy_references(traj, t)] == list(fast)
+        assert list(fast) == [traj.vrp(t).tolist(), traj.dcm(t).tolist(), traj.dcm_dot(t).tolist()]
+
+
+@settings(max_examples=25, deadline=None)
+@given(trajectories())
+def test_com_on_floats_solves_its_ode_and_is_continuous(traj):
+    # CoM from a start off the DCM, integrated phase by phase (RK4, independent of the closed form).
+    com0 = traj.dcm(0.0) + np.array([0.01, -0.02, 0.003])
+    x = com0
+    for phi in range(traj.n_phases):
+        lo, hi = traj.phase_start_times[phi], traj.phase_start_times[phi + 1]
+        times, xs = rk4(lambda t, y: -(y - traj.dcm(t)) / B, x, np.nextafter(lo, np.inf), np.nextafter(hi, 0.0), 250)
+        got = np.array([traj.com_and_velocity_floats(t, com0)[0] for t in times])
+        np.testing.assert_allclose(got, xs, atol=1e-8 * max(1.0, np.abs(xs).max()))
+        x = xs[-1]
+    for t in times_of(traj, 13):
+        com, com_dot = traj.com_and_velocity_floats(t)
+        assert [com, com_dot] == [v.tolist() for v in traj.com_and_velocity(t)]
+        # xdot = -(x - xi)/b (2), relative to the largest velocity of random plans
+        np.testing.assert_allclose(com_dot, -(np.array(com) - traj.dcm(t)) / B, atol=1e-8 * max(1.0, np.abs(com_dot).max()))
+
+
+@settings(max_examples=40, deadline=None)
+@given(trajectories(), st.integers(0, 2**32 - 1))
+def test_moved_references_are_the_weights_applied_to_the_offsets(traj, seed):
+    offsets = np.random.default_rng(seed).uniform(-0.1, 0.1, (traj.n_waypoints, 3))
+    for t in times_of(traj, 17):
+        vrp, dcm, dcm_dot = traj.moved_references(t, offsets)
+        np.testing.assert_allclose(vrp, traj.vrp(t) + traj.vrp_weights(t) @ offsets, atol=1e-12)
+        np.testing.assert_allclose(dcm, traj.dcm(t) + traj.dcm_weights(t) @ offsets, atol=1e-12)
+        held = traj.locate(t)[2]
+        np.testing.assert_allclose(dcm_dot, 0.0 if held else (dcm - vrp) / traj.b, atol=1e-12)
+    # the same as planning anew through the moved waypoints (27)
+    moved = DcmTrajectory(traj.vrp_waypoints + offsets, traj.durations, traj.b, traj.order)
+    for t in times_of(traj, 9):
+        np.testing.assert_allclose(traj.moved_references(t, offsets)[1], moved.dcm(t), atol=1e-9)
+
+
+@settings(max_examples=40, deadline=None)
+@given(trajectories())
+def test_a_table_of_distinct_durations_gives_the_backward_iteration_of_every_phase(traj):
+    durations = traj.durations
+    distinct, kinds = np.unique(durations, return_inverse=True)
+    poly = phase_polynomials(traj.order, distinct, traj.b)
+    table = PhaseTable.of(poly, durations, kinds.astype(np.intp))
+    wp = traj.vrp_waypoints
+    general = backward_iteration(phase_polynomials(traj.order, durations, traj.b), wp)
+    np.testing.assert_allclose(np.reshape(table.start_dcms(wp.ravel().tolist()), (-1, 3)), general, atol=1e-12)
+    assert start_dcms(poly, wp, 1, kinds.astype(np.intp)) == table.start_dcms(wp[1:].ravel().tolist(), 1)
+    fast = DcmTrajectory.from_table(wp, table)
+    for t in times_of(traj, 11):
+        np.testing.assert_allclose(fast.evaluate_floats(t), traj.evaluate_floats(t), atol=1e-10)
+
+
+@settings(max_examples=40, deadline=None)
+@given(trajectories())
+def test_d2_solved_on_floats_is_the_block_system_25(traj):
+    if traj.n_phases < 2:
+        return
+    wp = traj.vrp_waypoints
+    rhs = wp.copy()
+    rhs[1] = wp[0]  # b_wp = [v_ini; v_ini; v_wp,uc; v_end]
+    expected = np.linalg.solve(waypoint_boundary_matrix(traj.durations, traj.b, traj.order), rhs.ravel())
+    solved, starts = solve_d2_waypoint(wp.copy(), phase_polynomials(traj.order, traj.durations, traj.b))
+    np.testing.assert_allclose(solved.ravel(), expected, atol=1e-9 * max(1.0, np.abs(expected).max()))
+    np.testing.assert_allclose(starts[0], solved[0], atol=1e-9 * max(1.0, np.abs(solved).max()))  # D2
+
+
+@pytest.mark.parametrize("params", [SwingParams(), SwingParams(lift_s=0.1), SwingParams(0.08, 0.1, 0.05)])
+def test_swing_reference_on_floats_matches_the_array_form(params):
+    start, target = [0.1, 0.2, 0.0, 0.1], [0.45, 0.25, 0.05, -0.2]
+    for t in np.linspace(-0.1, 0.9, 51):
+        p, v, a, yaw = swing_reference(np.array(start), np.array(target), 0.8, t, params)
+        fp, fv, fa, fyaw = swing_reference_floats(start, target, 0.8, t, params)
+        assert (p.tolist(), v.tolist(), a.tolist(), yaw) == (fp, fv, fa, fyaw)
+
+
+def test_quintic_to_rest_on_floats_matches_its_coefficients():
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        p0, v0, a0, p1 = rng.normal(size=(4, 2))
+        duration, t = rng.uniform(0.1, 0.5), rng.uniform(0.0, 0.1)
+        expected = evaluate_quintic(quintic_to_rest(p0, v0, a0, p1, duration), t)
+        for given_as in (np.asarray, lambda x: np.asarray(x).tolist()):
+            got = quintic_to_rest_at(*(given_as(x) for x in (p0, v0, a0, p1)), duration, t)
+            np.testing.assert_allclose(got, expected, atol=1e-12)
+
+
+def test_the_walk_planned_twice_is_the_same_and_shares_only_immutable_parts():
+    first, second = plan_walk(10, step_length=0.25), plan_walk(10, step_length=0.25)
+    assert first is not second and first.trajectory is not second.trajectory
+    def described(phase):
+        return (*phase[:4], *(None if step is None else step.pose for step in phase[4:]))
+
+    assert [described(p) for p in first.contact_schedule] == [described(p) for p in second.contact_schedule]
+    for name in ("vrp_waypoints", "dcm_phase_start", "dcm_phase_end", "A_xi0"):
+        np.testing.assert_array_equal(getattr(first.trajectory, name), getattr(second.trajectory, name))
+    for footstep in first.footsteps:
+        assert not footstep.position.flags.writeable
+        assert footstep.pose == (*footstep.position.tolist(), footstep.yaw)
+    assert not first.trajectory.dcm_phase_start.flags.writeable
+
+
+def test_the_step_adjustment_passes_on_what_it_does_not_change():
+    plan = plan_walk(4, step_length=0.2)
+    method = StepAdjustment(plan)
+    state = method.initial_state()
+    swing = method.footsteps[1]
+    t = 0.5 * (swing.lift_off_s + swing.touchdown_s)
+    state = method.update(state, t, plan.trajectory.dcm(t))  # footstep 0 lands: the state changes
+    assert state.k == 1
+    later = method.update(state, t + 1e-3, plan.trajectory.dcm(t + 1e-3) + [0.01, 0.0, 0.0])
+    assert later.committed is state.committed and later.durations is state.durations
+    assert later.handover is state.handover and later.dv is not state.dv
+    assert later.dv[0] > 0.0 and state.dv[0] == 0.0  # (and the input state was not changed)
