@@ -352,19 +352,19 @@ class DcmTrajectory:
         """:meth:`evaluate` as lists of Python floats: per coordinate, (5) and (10) on floats are
         several times cheaper than numpy calls on 3-vectors (the planner's path, every tick)."""
         phi, tl, held = self.locate(t)
-        if held:
-            return self.vrp(t).tolist(), self.dcm(t).tolist(), self.dcm_dot(t).tolist()
-        kind, (v0, dv, c, _) = self._kind[phi], self._phase_lists
+        kind, (v0, dv, c, last) = self._kind[phi], self._phase_lists
+        if held and t > 0.0:  # after the end: at rest on the last waypoint (held before the start: t = 0)
+            return last[:], last[:], [0.0, 0.0, 0.0]
         (x, y, z), (dx, dy, dz), (cx, cy, cz) = v0[phi], dv[phi], c[phi]  # (unpacked: cheaper than loops)
         gamma = math.exp((tl - self._duration_list[phi]) / self.b)
         f, sigma = polyval(self._f[kind], tl), polyval(self._sigma[kind], tl)
         sigma_dot = polyval(self._sigma_dot[kind], tl)
         rate = gamma / self.b
-        return (
-            [x + f * dx, y + f * dy, z + f * dz],  # (5)
-            [x + sigma * dx + gamma * cx, y + sigma * dy + gamma * cy, z + sigma * dz + gamma * cz],  # (10)
-            [sigma_dot * dx + rate * cx, sigma_dot * dy + rate * cy, sigma_dot * dz + rate * cz],
-        )
+        vrp = [x + f * dx, y + f * dy, z + f * dz]  # (5)
+        dcm = [x + sigma * dx + gamma * cx, y + sigma * dy + gamma * cy, z + sigma * dz + gamma * cz]  # (10)
+        if held:  # (before the start: at rest)
+            return vrp, dcm, [0.0, 0.0, 0.0]
+        return vrp, dcm, [sigma_dot * dx + rate * cx, sigma_dot * dy + rate * cy, sigma_dot * dz + rate * cz]
 
     @functools.cached_property
     def _phase_lists(self) -> tuple[list, list, list, list]:
