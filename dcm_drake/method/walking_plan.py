@@ -80,17 +80,19 @@ class Footstep:
         object.__setattr__(self, "yaw", _check_finite("footstep yaw", self.yaw))
 
     @classmethod
-    def _many_of_floats(cls, poses) -> list:
+    def _many_of_floats(cls, poses, flat_positions: list) -> list:
         """Footsteps from ``(side, x, y, z, yaw)`` tuples the caller has checked (finite floats, valid
         sides), without the constructor's checks: the planners' fast path (a walk makes a dozen).
-        Their positions are read-only rows of one array, made by one numpy call, not one each."""
-        positions = np.array([value for pose in poses for value in pose[1:4]], dtype=float).reshape(-1, 3)
+        ``flat_positions``: their ``x, y, z`` one after the other. Their positions are read-only rows
+        of one array, made by one numpy call, not one each."""
+        positions = np.array(flat_positions, dtype=float).reshape(-1, 3)
         positions.setflags(write=False)  # (its rows inherit the flag)
         steps = []
         for (side, x, y, z, yaw), position in zip(poses, positions):
             step = object.__new__(cls)
             # The dataclass is frozen: fill its __dict__ directly; "pose" is the cached_property, known.
-            step.__dict__.update(side=side, position=position, yaw=yaw, pose=(x, y, z, yaw))
+            fields = step.__dict__
+            fields["side"], fields["position"], fields["yaw"], fields["pose"] = side, position, yaw, (x, y, z, yaw)
             steps.append(step)
         return steps
 
@@ -338,7 +340,8 @@ def plan_from_footsteps(
                       timing.final_transfer_s)
     table, doubles = _walk_timing(check_order(order), kind_durations, b, len(footsteps))
     flat, starts = solve_d2_flat(flat, table.weights)
-    waypoints, dcm_phase_start = (np.array(values, dtype=float).reshape(-1, 3) for values in (flat, starts))
+    solved = np.array(flat + starts, dtype=float).reshape(-1, 3)  # (one conversion: two views of it)
+    waypoints, dcm_phase_start = solved[: len(flat) // 3], solved[len(flat) // 3 :]
     trajectory = DcmTrajectory.from_table(waypoints, table, dcm_phase_start)
     schedule = _contact_schedule(table.starts, footsteps, stances, initial_feet, doubles)
     return WalkingPlan(trajectory, footsteps, initial_feet, final_feet, schedule, timing, dz_vrp)
@@ -484,9 +487,10 @@ def plan_walk(
         offset = half_width if side == "left" else -half_width
         poses.append((side, x - s * offset, y + c * offset, z, yaw))
         side = "right" if side == "left" else "left"
+    flat_positions = [value for pose in poses for value in pose[1:4]]
     if not _all_finite(poses):
         raise ValueError(f"the walk's footsteps are not finite (a step or turn too large): {poses}")
-    initial_left, initial_right, *footsteps = Footstep._many_of_floats(poses)
+    initial_left, initial_right, *footsteps = Footstep._many_of_floats(poses, flat_positions)
     return plan_from_footsteps(
         footsteps, initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits
     )
