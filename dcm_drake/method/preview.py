@@ -497,15 +497,15 @@ class DcmTrajectory:
         v0, dv, c = v0[phi], dv[phi], c[phi]
         f, sigma = polyval(self._f[kind], tl), polyval(self._sigma[kind], tl)
         alpha, beta, gamma = self._weights(phi, tl, sigma)
-        start, end = offsets[phi : phi + 2].tolist()
-        through_end = (self.boundary_maps[1][phi] @ offsets).tolist()
-        vrp = [p + f * q + ((1.0 - f) * a + f * e) for p, q, a, e in zip(v0, dv, start, end)]
-        dcm = [p + sigma * q + gamma * r + (gamma * m + alpha * a + beta * e)
-               for p, q, r, m, a, e in zip(v0, dv, c, through_end, start, end)]
-        if held:
-            return np.array(vrp), np.array(dcm), np.zeros(3)
-        (vx, vy, vz), (x, y, z), b = vrp, dcm, self.b
-        return np.array(vrp), np.array(dcm), np.array([(x - vx) / b, (y - vy) / b, (z - vz) / b])
+        (ax, ay, az), (ex, ey, ez) = offsets[phi : phi + 2].tolist()  # the phase's start and end offsets
+        mx, my, mz = (self.boundary_maps[1][phi] @ offsets).tolist()  # what (23) adds through xi_T
+        (x, y, z), (dx, dy, dz), (cx, cy, cz), g = v0, dv, c, 1.0 - f  # (unpacked: cheaper than loops)
+        vx, vy, vz = x + f * dx + (g * ax + f * ex), y + f * dy + (g * ay + f * ey), z + f * dz + (g * az + f * ez)
+        x = x + sigma * dx + gamma * cx + (gamma * mx + alpha * ax + beta * ex)
+        y = y + sigma * dy + gamma * cy + (gamma * my + alpha * ay + beta * ey)
+        z = z + sigma * dz + gamma * cz + (gamma * mz + alpha * az + beta * ez)
+        vrp, dcm, b = np.array([vx, vy, vz]), np.array([x, y, z]), self.b
+        return vrp, dcm, np.zeros(3) if held else np.array([(x - vx) / b, (y - vy) / b, (z - vz) / b])
 
     def dcm_weights(self, t) -> np.ndarray:
         """(n_wp,) scalar weights of each waypoint in ``dcm(t)``; ``A_xi(t) = kron(weights, I3)``."""
