@@ -311,20 +311,30 @@ def plan_from_footsteps(
         ss_vrp_travel: how far the VRP moves forward along the stance foot during single support [m].
         limits: :class:`FootstepLimits` every step is checked against (None: no check).
     """
-    timing = timing or GaitTiming()
-    timing.validate()
+    timing, dz_vrp, ss_vrp_travel, b = _checked_parameters(timing, dz_vrp, ss_vrp_travel, gravity)
     footsteps = tuple(footsteps)
     if not footsteps:
         raise ValueError("an empty plan: footsteps must hold at least one footstep")
     if initial_left.side != "left" or initial_right.side != "right":
         raise ValueError("initial_left must be a 'left' footstep and initial_right a 'right' one")
-    dz_vrp = _check_positive("dz_vrp", dz_vrp)
-    ss_vrp_travel = _check_finite("ss_vrp_travel", ss_vrp_travel)
-    b = math.sqrt(dz_vrp / _check_positive("gravity", gravity))
-
     for index in range(1, len(footsteps)):
         if footsteps[index].side == footsteps[index - 1].side:
             raise ValueError(f"footstep {index}: sides must alternate, two '{footsteps[index].side}' steps in a row")
+    return _plan(footsteps, initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits, b)
+
+
+def _checked_parameters(timing, dz_vrp, ss_vrp_travel, gravity) -> tuple:
+    """``(timing, dz_vrp, ss_vrp_travel, b)`` of :func:`plan_from_footsteps`, checked."""
+    timing = timing or GaitTiming()
+    timing.validate()
+    dz_vrp = _check_positive("dz_vrp", dz_vrp)
+    ss_vrp_travel = _check_finite("ss_vrp_travel", ss_vrp_travel)
+    return timing, dz_vrp, ss_vrp_travel, math.sqrt(dz_vrp / _check_positive("gravity", gravity))
+
+
+def _plan(footsteps: tuple, initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits, b):
+    """:func:`plan_from_footsteps` for checked parameters and a tuple of footsteps of alternating
+    sides (what plan_walk makes), from the initial feet of their sides."""
     initial_feet = {"left": initial_left, "right": initial_right}
     stances = _stances(footsteps, initial_feet)
     if limits is not None:
@@ -491,9 +501,9 @@ def plan_walk(
     if not _all_finite(poses):
         raise ValueError(f"the walk's footsteps are not finite (a step or turn too large): {poses}")
     initial_left, initial_right, *footsteps = Footstep._many_of_floats(poses, flat_positions)
-    return plan_from_footsteps(
-        footsteps, initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits
-    )
+    # (The footsteps alternate and start from the initial feet by construction: not checked again.)
+    timing, dz_vrp, ss_vrp_travel, b = _checked_parameters(timing, dz_vrp, ss_vrp_travel, GRAVITY)
+    return _plan(tuple(footsteps), initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits, b)
 
 
 def _check_position(name: str, position) -> tuple[float, float, float]:
