@@ -20,6 +20,7 @@ import bisect
 import functools
 import itertools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -56,14 +57,15 @@ def check_waypoints_and_durations(vrp_waypoints, durations) -> tuple[np.ndarray,
     return waypoints, durations
 
 
-def boundary_dcm_maps(durations, b, order) -> tuple[np.ndarray, np.ndarray]:
+def boundary_dcm_maps(durations, b, order, poly=None) -> tuple[np.ndarray, np.ndarray]:
     """Scalar (n_phi, n_wp) maps from the waypoints to the phase start and end DCMs.
 
     Every 3x3 block of ``A_xi0`` (20) and ``A_xiT`` (21) is a multiple of the identity, so
     ``A_xi0 = kron(start, I3)`` and ``A_xiT = kron(end, I3)``; they depend on the timing only.
+    ``poly``: ``phase_polynomials(order, durations, b)``, if computed already.
     """
     durations = np.asarray(durations, dtype=float)
-    poly = phase_polynomials(order, durations, b)
+    poly = phase_polynomials(order, durations, b) if poly is None else poly
     n_phi = durations.size
     start = dcm_start_rows(poly, np.concatenate(([0.0], np.cumsum(durations))), b, n_phi)
     end = np.vstack([start[1:], np.eye(1, n_phi + 1, n_phi)])  # (18), and (17) for the last phase
@@ -83,18 +85,31 @@ def backward_iteration(poly: PhasePolynomials, waypoints: np.ndarray, first_phas
 
 def start_dcms(poly: PhasePolynomials, waypoints: np.ndarray, first_phase: int = 0, kinds=None) -> list:
     """:func:`backward_iteration` as a flat list ``[x, y, z, x, y, z, ...]`` of Python floats."""
-    lo = first_phase
-    if lo >= waypoints.shape[0] - 1:
+    n_phi = waypoints.shape[0] - 1
+    kind_list = range(first_phase, n_phi) if kinds is None else kinds[first_phase:].tolist()
+    return start_dcms_flat(waypoints[first_phase:].ravel().tolist(), phase_weight_triples(poly, kind_list))
+
+
+def phase_weight_triples(poly: PhasePolynomials, kind_list) -> list:
+    """``[(alpha0, beta0, gamma0), ...]``: the weights of (15) of each phase, phase j's in row
+    ``kind_list[j]`` of ``poly``, as Python floats."""
+    alpha0, beta0, gamma0 = poly.alpha0.tolist(), poly.beta0.tolist(), poly.gamma0.tolist()
+    return [(alpha0[kind], beta0[kind], gamma0[kind]) for kind in kind_list]
+
+
+def start_dcms_flat(flat: list, weights: list) -> list:
+    """:func:`start_dcms` from the waypoints as a flat list ``[x, y, z, x, ...]`` of Python floats,
+    with the :func:`phase_weight_triples` of their phases."""
+    if len(flat) < 6:
         return []
-    rows = slice(lo, None) if kinds is None else kinds[lo:]
-    alpha0, beta0 = poly.alpha0[rows][:, None], poly.beta0[rows][:, None]
-    a = (waypoints[lo:-1] * alpha0 + waypoints[lo + 1 :] * beta0).tolist()
-    gamma0 = poly.gamma0[rows].tolist()
-    x, y, z = waypoints[-1].tolist()
+    # On Python floats (~0.3 us a phase): numpy calls on 3-vectors would cost more than the maths.
+    x, y, z = flat[-3:]
     backwards = []
-    for phi in range(len(a) - 1, -1, -1):  # Python floats: ~0.2 us a phase, no numpy call overhead
-        (ax, ay, az), g = a[phi], gamma0[phi]
-        x, y, z = ax + g * x, ay + g * y, az + g * z
+    for i, (al, be, g) in zip(range(len(flat) - 6, -1, -3), reversed(weights)):  # v_wp,phi: flat[i : i + 3]
+        # (15): xi_0,phi = alpha0 v_phi + beta0 v_phi+1 + gamma0 xi_T,phi, with xi_T,phi = xi_0,phi+1 (18)
+        x = (flat[i] * al + flat[i + 3] * be) + g * x
+        y = (flat[i + 1] * al + flat[i + 4] * be) + g * y
+        z = (flat[i + 2] * al + flat[i + 5] * be) + g * z
         backwards += z, y, x  # reversed, so that one reverse() puts phases and coordinates in order
     backwards.reverse()
     return backwards
@@ -115,6 +130,53 @@ def dcm_start_rows(poly, phase_starts, b, n_rows) -> np.ndarray:
     rows[:, 1:] += decay[:, :-1] * poly.beta0  # beta0_k v_k+1
     rows[:, -1] += decay[:, -1]  # terminal constraint (17)
     return rows
+
+
+class PhaseTable(NamedTuple):
+    """A timing's per-phase constants, in the forms the backward iteration and evaluation at one
+    time read: Python floats and lists (single entries of numpy arrays are slow to read), each
+    phase's polynomials in row ``kinds[phi]`` of ``poly`` (a walk has a few distinct durations).
+    Built once per timing; read-only (the arrays are flagged so, the lists are never written).
+
+    Attributes:
+        poly: the :func:`phase_polynomials` of the distinct durations; kinds, kind_list: its row
+            per phase; durations, duration_list: the phase durations; starts: the n_phi + 1 phase
+            start times, ending with the duration; polynomials: ``poly.polynomials`` as lists (7,
+            rows, coefficients); sigma_end, gamma0: those of ``poly`` as lists; weights: the
+            :func:`phase_weight_triples` of the phases; sigma_end_column: ``poly.sigma_end`` per
+            phase, (n_phi, 1).
+    """
+
+    poly: PhasePolynomials
+    kinds: np.ndarray
+    kind_list: list
+    durations: np.ndarray
+    duration_list: list
+    starts: list
+    polynomials: list
+    sigma_end: list
+    gamma0: list
+    weights: list
+    sigma_end_column: np.ndarray
+
+    @classmethod
+    def of(cls, poly: PhasePolynomials, durations, kinds=None) -> "PhaseTable":
+        """The table of phases with these (valid) ``durations``, phase phi in row ``kinds[phi]`` of
+        ``poly`` (default: row phi)."""
+        durations = np.asarray(durations, dtype=float)
+        kinds = np.arange(durations.size) if kinds is None else kinds
+        duration_list, kind_list = durations.tolist(), kinds.tolist()
+        return cls(
+            poly, kinds, kind_list, durations, duration_list,
+            list(itertools.accumulate(duration_list, initial=0.0)), poly.polynomials.tolist(),
+            poly.sigma_end.tolist(), poly.gamma0.tolist(), phase_weight_triples(poly, kind_list),
+            poly.sigma_end[kinds][:, None],
+        )
+
+    def start_dcms(self, flat: list, first_phase: int = 0) -> list:
+        """:func:`start_dcms` for phases ``first_phase ..`` from the waypoints ``first_phase ..`` as
+        a flat list of Python floats."""
+        return start_dcms_flat(flat, self.weights[first_phase:])
 
 
 def _elementwise(method):
@@ -144,7 +206,8 @@ class DcmTrajectory:
 
     def __init__(self, vrp_waypoints, durations, b, order=5):
         waypoints, durations = check_waypoints_and_durations(vrp_waypoints, durations)
-        self._setup(waypoints, durations, phase_polynomials(order, durations, b), np.arange(durations.size))
+        self._setup(waypoints, PhaseTable.of(phase_polynomials(order, durations, b), durations))
+        self._own_poly = self._table.poly  # one row per phase, exactly what boundary_maps computes
 
     @classmethod
     def from_checked(
@@ -155,52 +218,54 @@ class DcmTrajectory:
         the :func:`backward_iteration` (the planning layer's fast path). ``kinds[phi]`` (an int
         array) is the row of ``poly`` for phase phi: a walk has a few distinct phase durations only,
         so ``poly`` may hold just those (default: one row per phase)."""
+        return cls.from_table(vrp_waypoints, PhaseTable.of(poly, durations, kinds), dcm_phase_start)
+
+    @classmethod
+    def from_table(cls, vrp_waypoints, table: PhaseTable, dcm_phase_start=None) -> "DcmTrajectory":
+        """:meth:`from_checked` for a timing's :class:`PhaseTable`, kept (a planner reuses one per
+        timing); ``vrp_waypoints`` and ``dcm_phase_start`` must not be written to afterwards."""
         trajectory = cls.__new__(cls)
-        kinds = np.arange(len(durations)) if kinds is None else kinds
-        trajectory._setup(vrp_waypoints, durations, poly, kinds, dcm_phase_start)
+        trajectory._setup(vrp_waypoints, table, dcm_phase_start)
         return trajectory
 
-    def _setup(self, waypoints, durations, poly, kinds, dcm_phase_start=None):
-        self._waypoints, self._durations = waypoints, durations
+    def _setup(self, waypoints, table: PhaseTable, dcm_phase_start=None):
+        poly, self._table, self._own_poly = table.poly, table, None
+        self._waypoints, self._durations = waypoints, table.durations
         self.b, self.order = poly.b, poly.order
         self.n_waypoints = self._waypoints.shape[0]
         self.n_phases = self.n_waypoints - 1
         # Python floats and lists where one-time evaluation reads single entries (numpy scalars are slow).
-        self._duration_list = durations.tolist()
-        self._start_list = list(itertools.accumulate(self._duration_list, initial=0.0))
-        self._starts = np.array(self._start_list, dtype=float)
-        self.duration = self._start_list.pop()  # _start_list: the n_phi phase start times
-        self._build_phases(poly, kinds, dcm_phase_start)
+        self._duration_list, self._kind = table.duration_list, table.kind_list
+        self._start_list, self.duration = table.starts[:-1], table.starts[-1]  # the n_phi phase start times
+        (self._f, self._f_dot, self._f_ddot, self._sigma, self._sigma_dot, self._rho, self._rho_dot) = table.polynomials
+        self._sigma_end, self._decay = table.sigma_end, table.gamma0  # gamma_phi(0) = e^(-T/b)
+        self._build_phases(table, dcm_phase_start)
         self._com_cache: tuple[bytes, np.ndarray] | None = None
 
     # ----------------------------------------------------------------------------- construction
-    def _build_phases(self, poly, kinds, dcm_phase_start):
-        """Per-phase polynomial coefficients and the O(n_phi) backward iteration (15), (17), (18).
+    def _build_phases(self, table: PhaseTable, dcm_phase_start):
+        """Per-phase coefficients and the O(n_phi) backward iteration (15), (17), (18).
 
-        The polynomials depend on a phase's duration only, so they are kept once per row of ``poly``
-        and phase phi reads row ``self._kind[phi]``.
+        The polynomials depend on a phase's duration only, so they are kept once per row of
+        ``table.poly`` and phase phi reads row ``self._kind[phi]``.
         """
         wp = self._waypoints
         self._v0, self._dv = wp[:-1], wp[1:] - wp[:-1]
-        self._kind = kinds.tolist()
-        # Coefficient lists for Horner's rule on Python floats: the fast path of one-time evaluation.
-        (self._f, self._f_dot, self._f_ddot, self._sigma, self._sigma_dot, self._rho, self._rho_dot) = (
-            poly.polynomials.tolist()
-        )
-        self._sigma_end, self._decay = poly.sigma_end.tolist(), poly.gamma0.tolist()  # gamma_phi(0) = e^(-T/b)
         if dcm_phase_start is None:
-            dcm_phase_start = backward_iteration(poly, wp, kinds=kinds)
+            dcm_phase_start = np.array(table.start_dcms(wp.ravel().tolist()), dtype=float).reshape(-1, 3)
         self.dcm_phase_start = dcm_phase_start
         self.dcm_phase_end = np.concatenate((dcm_phase_start[1:], wp[-1:]))  # (18), (17)
         # xi(t) = v0 + sigma(t) dv + e^((t-T)/b) c, c = xi_T - v0 - sigma_T dv: the homogeneous part.
-        self._c = self.dcm_phase_end - self._v0 - poly.sigma_end[kinds][:, None] * self._dv
+        self._c = self.dcm_phase_end - self._v0 - table.sigma_end_column * self._dv
         for array in (self.dcm_phase_start, self.dcm_phase_end, self._c):
             array.setflags(write=False)
 
-    def _weights(self, phi, t) -> tuple[float, float, float]:
-        """``(alpha, beta, gamma)`` of (10) for phase ``phi`` at local time ``t``."""
+    def _weights(self, phi, t, sigma_t=None) -> tuple[float, float, float]:
+        """``(alpha, beta, gamma)`` of (10) for phase ``phi`` at local time ``t`` (``sigma_t``:
+        ``sigma(t)``, if the caller has it already)."""
         kind = self._kind[phi]
-        sigma_t, sigma_end = polyval(self._sigma[kind], t), self._sigma_end[kind]
+        sigma_t = polyval(self._sigma[kind], t) if sigma_t is None else sigma_t
+        sigma_end = self._sigma_end[kind]
         gamma = math.exp((t - self._duration_list[phi]) / self.b)
         alpha = 1.0 - sigma_t - gamma * (1.0 - sigma_end)
         beta = sigma_t - gamma * sigma_end
@@ -220,7 +285,11 @@ class DcmTrajectory:
     @property
     def phase_start_times(self) -> np.ndarray:
         """(n_phi + 1,) global times at which each phase starts, ending with ``duration`` [s]."""
-        return self._starts.copy()
+        return np.array(self._phase_start_list())
+
+    def _phase_start_list(self) -> list:
+        """:attr:`phase_start_times` as a list of Python floats (for the contact schedule)."""
+        return [*self._start_list, self.duration]
 
     def locate(self, t) -> tuple[int, float, bool]:
         """``(phase index, local time, held)`` at global time ``t``; ``held`` outside [0, duration]."""
@@ -276,16 +345,32 @@ class DcmTrajectory:
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(vrp, dcm, dcm_dot)`` at one time: the three calls a 1 kHz control loop makes, sharing
         one phase lookup (the same values as :meth:`vrp`, :meth:`dcm`, :meth:`dcm_dot`)."""
+        vrp, dcm, dcm_dot = self.evaluate_floats(t)
+        return np.array(vrp), np.array(dcm), np.array(dcm_dot)
+
+    def evaluate_floats(self, t) -> tuple[list, list, list]:
+        """:meth:`evaluate` as lists of Python floats: per coordinate, (5) and (10) on floats are
+        several times cheaper than numpy calls on 3-vectors (the planner's path, every tick)."""
         phi, tl, held = self.locate(t)
-        if held:
-            return self.vrp(t), self.dcm(t), self.dcm_dot(t)
-        kind, v0, dv, c = self._kind[phi], self._v0[phi], self._dv[phi], self._c[phi]
+        kind, (v0, dv, c, last) = self._kind[phi], self._phase_lists
+        if held and t > 0.0:  # after the end: at rest on the last waypoint (held before the start: t = 0)
+            return last[:], last[:], [0.0, 0.0, 0.0]
+        (x, y, z), (dx, dy, dz), (cx, cy, cz) = v0[phi], dv[phi], c[phi]  # (unpacked: cheaper than loops)
         gamma = math.exp((tl - self._duration_list[phi]) / self.b)
-        return (
-            v0 + polyval(self._f[kind], tl) * dv,
-            v0 + polyval(self._sigma[kind], tl) * dv + gamma * c,
-            polyval(self._sigma_dot[kind], tl) * dv + (gamma / self.b) * c,
-        )
+        f, sigma = polyval(self._f[kind], tl), polyval(self._sigma[kind], tl)
+        sigma_dot = polyval(self._sigma_dot[kind], tl)
+        rate = gamma / self.b
+        vrp = [x + f * dx, y + f * dy, z + f * dz]  # (5)
+        dcm = [x + sigma * dx + gamma * cx, y + sigma * dy + gamma * cy, z + sigma * dz + gamma * cz]  # (10)
+        if held:  # (before the start: at rest)
+            return vrp, dcm, [0.0, 0.0, 0.0]
+        return vrp, dcm, [sigma_dot * dx + rate * cx, sigma_dot * dy + rate * cy, sigma_dot * dz + rate * cz]
+
+    @functools.cached_property
+    def _phase_lists(self) -> tuple[list, list, list, list]:
+        """Each phase's ``v0``, ``dv`` and ``c`` (see :meth:`_build_phases`), and the last waypoint,
+        as lists of floats, made at the first evaluation on floats."""
+        return self._v0.tolist(), self._dv.tolist(), self._c.tolist(), self._waypoints[-1].tolist()
 
     # ----------------------------------------------------------------------------- CoM (closed form)
     def _com_phase_constants(self, com0) -> np.ndarray:
@@ -332,28 +417,48 @@ class DcmTrajectory:
 
     def com_and_velocity(self, t: float, com0=None) -> tuple[np.ndarray, np.ndarray]:
         """``(com(t), com_dot(t))`` at one time, computed together."""
-        K = self._com_phase_constants(com0)
+        com, com_dot = self.com_and_velocity_floats(t, com0)
+        return np.array(com), np.array(com_dot)
+
+    def com_and_velocity_floats(self, t: float, com0=None) -> tuple[list, list]:
+        """:meth:`com_and_velocity` as lists of Python floats (see :meth:`evaluate_floats`)."""
+        K = self._default_com_list if com0 is None else self._com_phase_constants(com0).tolist()
         phi, tl, held = self.locate(t)
-        kind = self._kind[phi]
+        kind, (v0, dv, c, last) = self._kind[phi], self._phase_lists
+        v0, dv, c = v0[phi], dv[phi], c[phi]
         if held and t <= 0.0:
-            return K[0] + self._v0[0] + self._rho[kind][0] * self._dv[0] + 0.5 * self._c[0] * self._decay[kind], np.zeros(3)
+            rho0, decay = self._rho[kind][0], self._decay[kind]
+            return [k + p + rho0 * q + 0.5 * r * decay for k, p, q, r in zip(K[0], v0, dv, c)], [0.0, 0.0, 0.0]
         if held:  # after the end the DCM rests on the last waypoint; the CoM converges to it
             decay = math.exp(-(float(t) - self.duration) / self.b)
-            offset = K[-1] - self._waypoints[-1]
-            return self._waypoints[-1] + decay * offset, (-decay / self.b) * offset
+            rate = -decay / self.b
+            offset = [k - w for k, w in zip(K[-1], last)]
+            return [w + decay * o for w, o in zip(last, offset)], [rate * o for o in offset]
         rising = math.exp((tl - self._duration_list[phi]) / self.b)
         falling = math.exp(-tl / self.b)
-        half_c, dv = 0.5 * self._c[phi], self._dv[phi]
-        x = self._v0[phi] + polyval(self._rho[kind], tl) * dv + rising * half_c + falling * K[phi]
-        xdot = polyval(self._rho_dot[kind], tl) * dv + (rising / self.b) * half_c - (falling / self.b) * K[phi]
-        return x, xdot
+        rho, rho_dot = polyval(self._rho[kind], tl), polyval(self._rho_dot[kind], tl)
+        rising_rate, falling_rate = rising / self.b, falling / self.b
+        (x, y, z), (dx, dy, dz), (kx, ky, kz) = v0, dv, K[phi]  # (unpacked: cheaper than loops)
+        hx, hy, hz = 0.5 * c[0], 0.5 * c[1], 0.5 * c[2]
+        return (
+            [x + rho * dx + rising * hx + falling * kx, y + rho * dy + rising * hy + falling * ky,
+             z + rho * dz + rising * hz + falling * kz],
+            [rho_dot * dx + rising_rate * hx - falling_rate * kx, rho_dot * dy + rising_rate * hy - falling_rate * ky,
+             rho_dot * dz + rising_rate * hz - falling_rate * kz],
+        )
+
+    @functools.cached_property
+    def _default_com_list(self) -> list:
+        return self._default_com_constants.tolist()
 
     # ----------------------------------------------------------------------------- matrices (20)-(23)
     @functools.cached_property
     def boundary_maps(self) -> tuple[np.ndarray, np.ndarray]:
         """Scalar (n_phi, n_wp) maps to the phase start and end DCMs: ``A_xi0 = kron(start, I3)``,
         ``A_xiT = kron(end, I3)`` (see :func:`boundary_dcm_maps`)."""
-        return boundary_dcm_maps(self._durations, self.b, self.order)
+        # (From the polynomials of every phase, computed anew unless the constructor did: those of a
+        # table of distinct durations may differ in the last bit, and A_xi0 is the same for both.)
+        return boundary_dcm_maps(self._durations, self.b, self.order, self._own_poly)
 
     @functools.cached_property
     def A_xi0(self) -> np.ndarray:
@@ -387,13 +492,20 @@ class DcmTrajectory:
         phi, tl, held = self.locate(t)
         if held and t > 0.0:
             return self._waypoints[-1] + offsets[-1], self._waypoints[-1] + offsets[-1], np.zeros(3)
-        kind, v0, dv, c = self._kind[phi], self._v0[phi], self._dv[phi], self._c[phi]
-        f = polyval(self._f[kind], tl)
-        alpha, beta, gamma = self._weights(phi, tl)
-        vrp = v0 + f * dv + ((1.0 - f) * offsets[phi] + f * offsets[phi + 1])
-        dcm = (v0 + polyval(self._sigma[kind], tl) * dv + gamma * c
-               + (gamma * (self.boundary_maps[1][phi] @ offsets) + alpha * offsets[phi] + beta * offsets[phi + 1]))
-        return vrp, dcm, np.zeros(3) if held else (dcm - vrp) / self.b
+        # On Python floats, coordinate by coordinate, but for the product with the map (23).
+        offsets, kind, (v0, dv, c, _) = np.asarray(offsets, dtype=float), self._kind[phi], self._phase_lists
+        v0, dv, c = v0[phi], dv[phi], c[phi]
+        f, sigma = polyval(self._f[kind], tl), polyval(self._sigma[kind], tl)
+        alpha, beta, gamma = self._weights(phi, tl, sigma)
+        (ax, ay, az), (ex, ey, ez) = offsets[phi : phi + 2].tolist()  # the phase's start and end offsets
+        mx, my, mz = (self.boundary_maps[1][phi] @ offsets).tolist()  # what (23) adds through xi_T
+        (x, y, z), (dx, dy, dz), (cx, cy, cz), g = v0, dv, c, 1.0 - f  # (unpacked: cheaper than loops)
+        vx, vy, vz = x + f * dx + (g * ax + f * ex), y + f * dy + (g * ay + f * ey), z + f * dz + (g * az + f * ez)
+        x = x + sigma * dx + gamma * cx + (gamma * mx + alpha * ax + beta * ex)
+        y = y + sigma * dy + gamma * cy + (gamma * my + alpha * ay + beta * ey)
+        z = z + sigma * dz + gamma * cz + (gamma * mz + alpha * az + beta * ez)
+        vrp, dcm, b = np.array([vx, vy, vz]), np.array([x, y, z]), self.b
+        return vrp, dcm, np.zeros(3) if held else np.array([(x - vx) / b, (y - vy) / b, (z - vz) / b])
 
     def dcm_weights(self, t) -> np.ndarray:
         """(n_wp,) scalar weights of each waypoint in ``dcm(t)``; ``A_xi(t) = kron(weights, I3)``."""

@@ -26,8 +26,8 @@ from typing import NamedTuple
 import numpy as np
 
 from dcm_drake.method.interpolation import check_order, phase_polynomials
-from dcm_drake.method.preview import DcmTrajectory
-from dcm_drake.method.transitions import solve_d2_waypoint
+from dcm_drake.method.preview import DcmTrajectory, PhaseTable
+from dcm_drake.method.transitions import solve_d2_flat
 
 GRAVITY = 9.81
 SIDES = ("left", "right")
@@ -80,17 +80,21 @@ class Footstep:
         object.__setattr__(self, "yaw", _check_finite("footstep yaw", self.yaw))
 
     @classmethod
-    def _of_floats(cls, side: str, x: float, y: float, z: float, yaw: float) -> "Footstep":
-        """A footstep from Python floats the caller has checked finite, and a valid ``side``,
-        without the checks of the constructor (the planners' fast path: a walk makes a dozen)."""
-        step = object.__new__(cls)
-        position = np.array((x, y, z))
-        position.setflags(write=False)
-        object.__setattr__(step, "side", side)
-        object.__setattr__(step, "position", position)
-        object.__setattr__(step, "yaw", yaw)
-        step.__dict__["pose"] = (x, y, z, yaw)  # the cached_property, known already
-        return step
+    def _many_of_floats(cls, poses, flat_positions: list) -> list:
+        """Footsteps from ``(side, x, y, z, yaw)`` tuples the caller has checked (finite floats, valid
+        sides), without the constructor's checks: the planners' fast path (a walk makes a dozen).
+        ``flat_positions``: their ``x, y, z`` one after the other. Their positions are read-only rows
+        of one array, made by one numpy call, not one each."""
+        positions = np.array(flat_positions, dtype=float).reshape(-1, 3)
+        positions.setflags(write=False)  # (its rows inherit the flag)
+        steps = []
+        for (side, x, y, z, yaw), position in zip(poses, positions):
+            step = object.__new__(cls)
+            # The dataclass is frozen: fill its __dict__ directly; "pose" is the cached_property, known.
+            fields = step.__dict__
+            fields["side"], fields["position"], fields["yaw"], fields["pose"] = side, position, yaw, (x, y, z, yaw)
+            steps.append(step)
+        return steps
 
     @functools.cached_property
     def pose(self) -> tuple[float, float, float, float]:
@@ -129,6 +133,12 @@ class GaitTiming:
 
     def validate(self) -> None:
         """Raises ValueError unless every duration is finite and positive (fields may be edited)."""
+        values = (self.single_support_s, self.double_support_s, self.initial_transfer_s, self.final_transfer_s)
+        try:  # the common case in one pass (every plan validates its timing): a finite sum has finite terms
+            if math.isfinite(sum(values)) and min(values) > 0.0:
+                return
+        except TypeError:
+            pass  # (not numbers: the checks below say which)
         for name in ("single_support_s", "double_support_s", "initial_transfer_s", "final_transfer_s"):
             _check_positive(f"GaitTiming.{name}", getattr(self, name))
 
@@ -301,20 +311,30 @@ def plan_from_footsteps(
         ss_vrp_travel: how far the VRP moves forward along the stance foot during single support [m].
         limits: :class:`FootstepLimits` every step is checked against (None: no check).
     """
-    timing = timing or GaitTiming()
-    timing.validate()
+    timing, dz_vrp, ss_vrp_travel, b = _checked_parameters(timing, dz_vrp, ss_vrp_travel, gravity)
     footsteps = tuple(footsteps)
     if not footsteps:
         raise ValueError("an empty plan: footsteps must hold at least one footstep")
     if initial_left.side != "left" or initial_right.side != "right":
         raise ValueError("initial_left must be a 'left' footstep and initial_right a 'right' one")
-    dz_vrp = _check_positive("dz_vrp", dz_vrp)
-    ss_vrp_travel = _check_finite("ss_vrp_travel", ss_vrp_travel)
-    b = math.sqrt(dz_vrp / _check_positive("gravity", gravity))
-
     for index in range(1, len(footsteps)):
         if footsteps[index].side == footsteps[index - 1].side:
             raise ValueError(f"footstep {index}: sides must alternate, two '{footsteps[index].side}' steps in a row")
+    return _plan(footsteps, initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits, b)
+
+
+def _checked_parameters(timing, dz_vrp, ss_vrp_travel, gravity) -> tuple:
+    """``(timing, dz_vrp, ss_vrp_travel, b)`` of :func:`plan_from_footsteps`, checked."""
+    timing = timing or GaitTiming()
+    timing.validate()
+    dz_vrp = _check_positive("dz_vrp", dz_vrp)
+    ss_vrp_travel = _check_finite("ss_vrp_travel", ss_vrp_travel)
+    return timing, dz_vrp, ss_vrp_travel, math.sqrt(dz_vrp / _check_positive("gravity", gravity))
+
+
+def _plan(footsteps: tuple, initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits, b):
+    """:func:`plan_from_footsteps` for checked parameters and a tuple of footsteps of alternating
+    sides (what plan_walk makes), from the initial feet of their sides."""
     initial_feet = {"left": initial_left, "right": initial_right}
     stances = _stances(footsteps, initial_feet)
     if limits is not None:
@@ -322,28 +342,34 @@ def plan_from_footsteps(
 
     final_feet = dict(initial_feet)
     final_feet.update({step.side: step for step in footsteps[-2:]})
-    waypoints = _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel)
+    flat = _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel)
     # Every input was checked above or when its Footstep / GaitTiming was made: skip re-checking.
-    # The walk has four distinct phase durations, so its polynomials are computed for those only.
-    kinds = _phase_kinds(len(footsteps))
-    kind_durations, poly = _walk_polynomials(
-        check_order(order), (0.5 * timing.initial_transfer_s, timing.single_support_s, timing.double_support_s, timing.final_transfer_s), b
-    )
-    waypoints, dcm_phase_start = solve_d2_waypoint(waypoints, poly, kinds)
-    trajectory = DcmTrajectory.from_checked(waypoints, kind_durations[kinds], poly, dcm_phase_start, kinds)
-    schedule = _contact_schedule(trajectory.phase_start_times.tolist(), footsteps, stances, initial_feet)
+    # The walk has four distinct phase durations, so its polynomials are computed for those only,
+    # and its PhaseTable is kept for the timing. D2 and the backward iteration run on Python floats.
+    kind_durations = (0.5 * timing.initial_transfer_s, timing.single_support_s, timing.double_support_s,
+                      timing.final_transfer_s)
+    table, doubles = _walk_timing(check_order(order), kind_durations, b, len(footsteps))
+    flat, starts = solve_d2_flat(flat, table.weights)
+    solved = np.array(flat + starts, dtype=float).reshape(-1, 3)  # (one conversion: two views of it)
+    waypoints, dcm_phase_start = solved[: len(flat) // 3], solved[len(flat) // 3 :]
+    trajectory = DcmTrajectory.from_table(waypoints, table, dcm_phase_start)
+    schedule = _contact_schedule(table.starts, footsteps, stances, initial_feet, doubles)
     return WalkingPlan(trajectory, footsteps, initial_feet, final_feet, schedule, timing, dz_vrp)
 
 
 @functools.lru_cache(maxsize=64)
-def _walk_polynomials(order: int, kind_durations: tuple, b: float):
-    """``(durations array, phase_polynomials)`` of a walk's four phase durations (read-only, kept:
-    a program plans many walks with one timing, and step-timing adaptation re-plans online)."""
-    durations = np.array(kind_durations, dtype=float)
-    poly = phase_polynomials(order, durations, b)
-    for array in (durations, *poly[:5]):
+def _walk_timing(order: int, kind_durations: tuple, b: float, n_steps: int) -> tuple[PhaseTable, tuple]:
+    """The :class:`PhaseTable` and :func:`_double_supports` of an ``n_steps`` walk whose four phase
+    durations (init-a/b, single, double, final) are ``kind_durations``, its polynomials computed for
+    those four only (read-only, kept: a program plans many walks with one timing, and step-timing
+    adaptation re-plans online)."""
+    kind_table = np.array(kind_durations, dtype=float)
+    poly = phase_polynomials(order, kind_table, b)
+    kinds = _phase_kinds(n_steps)
+    table = PhaseTable.of(poly, kind_table[kinds], kinds)
+    for array in (*poly[:5], table.kinds, table.durations, table.sigma_end_column):
         array.setflags(write=False)
-    return durations, poly
+    return table, _double_supports(table.starts, n_steps)
 
 
 def _stances(footsteps, initial_feet) -> tuple:
@@ -365,11 +391,12 @@ def _standing_vrp(left: Footstep, right: Footstep, dz_vrp: float) -> list:
     return [0.5 * (lx + rx), 0.5 * (ly + ry), 0.5 * (lz + rz) + dz_vrp]
 
 
-def _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel) -> np.ndarray:
-    """(2 n + 3, 3) waypoints ``v_ini, w2, F_1, F_1', ..., F_n, F_n', v_end``; ``w2`` is left 0 for D2.
+def _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel) -> list:
+    """The 2 n + 3 waypoints ``v_ini, w2, F_1, F_1', ..., F_n, F_n', v_end`` as a flat list
+    ``[x, y, z, x, ...]``; ``w2`` is left 0 for D2.
 
-    Built in Python floats (a few per footstep) and converted once: for a few dozen numbers that
-    is cheaper than numpy calls on tiny arrays.
+    Built in Python floats (a few per footstep), converted once the plan is solved: for a few dozen
+    numbers that is cheaper than numpy calls on tiny arrays.
     """
     flat = _standing_vrp(initial_feet["left"], initial_feet["right"], dz_vrp) + [0.0, 0.0, 0.0]
     half_travel = 0.5 * ss_vrp_travel
@@ -378,23 +405,40 @@ def _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel) -> 
         dx, dy, z = half_travel * math.cos(yaw), half_travel * math.sin(yaw), z + dz_vrp
         flat += (x - dx, y - dy, z, x + dx, y + dy, z)  # F_k, F_k': along the stance foot
     flat += _standing_vrp(final_feet["left"], final_feet["right"], dz_vrp)
-    return np.array(flat, dtype=float).reshape(-1, 3)
+    return flat
 
 
-def _contact_schedule(phase_starts, footsteps, stances, initial_feet) -> tuple[ContactPhase, ...]:
+def _contact_schedule(phase_starts, footsteps, stances, initial_feet, doubles=None) -> tuple[ContactPhase, ...]:
     """Double support for the initial transfer, then single support k, double support k, ... final.
 
     ``phase_starts``: the trajectory's (n_phi + 1) phase start times, ending with its duration; the
-    last double support is the final transfer, so it ends with the plan.
+    last double support is the final transfer, so it ends with the plan. ``doubles``: their
+    :func:`_double_supports`, if kept for the timing.
     """
     t = phase_starts
-    schedule = [ContactPhase(0.0, t[2], "double")]
+    doubles = _double_supports(t, len(footsteps)) if doubles is None else doubles
+    schedule = [doubles[0]]
     swing_from = dict(initial_feet)
-    for i, step, stance in zip(range(2, len(t), 2), footsteps, stances):  # i: phase of single support k
-        schedule.append(ContactPhase(t[i], t[i + 1], stance.side, step.side, swing_from[step.side], step))
-        schedule.append(ContactPhase(t[i + 1], t[i + 2], "double"))
-        swing_from[step.side] = step
+    for i, step, stance, double in zip(range(2, len(t), 2), footsteps, stances, doubles[1:]):  # i: single support k
+        side = step.side
+        schedule += _phase((t[i], t[i + 1], stance.side, side, swing_from[side], step)), double
+        swing_from[side] = step
     return tuple(schedule)
+
+
+def _double_supports(phase_starts, n_steps: int) -> tuple[ContactPhase, ...]:
+    """The double-support phases of an ``n_steps`` walk: the initial transfer, then the one after
+    each single support (the last one the final transfer). Functions of the timing alone (and
+    immutable): a walk's are kept with its timing."""
+    t = phase_starts
+    return (_phase((0.0, t[2], "double", None, None, None)),
+            *(_phase((t[i + 1], t[i + 2], "double", None, None, None)) for i in range(2, 2 * n_steps + 1, 2)))
+
+
+def _phase(fields: tuple) -> ContactPhase:
+    """A ContactPhase of all six fields, without the NamedTuple's argument handling (a walk has
+    dozens of phases, and step-timing adaptation builds schedules online)."""
+    return tuple.__new__(ContactPhase, fields)
 
 
 def plan_walk(
@@ -427,46 +471,57 @@ def plan_walk(
     """
     if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
         raise ValueError(f"n_steps must be an integer >= 1, got {n_steps!r}")
-    step_length, lateral_step, step_height, turn_per_step, start_yaw = (
-        _check_finite(name, value)
-        for name, value in (
-            ("step_length", step_length),
-            ("lateral_step", lateral_step),
-            ("step_height", step_height),
-            ("turn_per_step", turn_per_step),
-            ("start_yaw", start_yaw),
-        )
-    )
+    step_length = _check_finite("step_length", step_length)
+    lateral_step = _check_finite("lateral_step", lateral_step)
+    step_height = _check_finite("step_height", step_height)
+    turn_per_step = _check_finite("turn_per_step", turn_per_step)
+    start_yaw = _check_finite("start_yaw", start_yaw)
     half_width = 0.5 * _check_positive("step_width", step_width)
     if first_swing is None:
         sideways = lateral_step if lateral_step != 0.0 else turn_per_step
         first_swing = "left" if sideways > 0.0 else "right"
     side = _check_side(first_swing)
 
-    # On Python floats: for a dozen footsteps, cheaper than numpy calls on 3-vectors.
-    x, y, z = (_check_finite("start_position", value) for value in np.asarray(start_position, dtype=float).reshape(3))
-    yaw, poses = start_yaw, []
-
-    def foot(side_):  # the frame's position + Rz(yaw) [0, +-half_width, 0]
-        offset = half_width if side_ == "left" else -half_width
-        c, s = math.cos(yaw), math.sin(yaw)
-        poses.append((side_, x - s * offset, y + c * offset, z, yaw))
-
-    foot("left")
-    foot("right")
+    # On Python floats: for a dozen footsteps, cheaper than numpy calls on 3-vectors. Each foot
+    # lands at the frame's position + Rz(yaw) [0, +-half_width, 0].
+    x, y, z = _check_position("start_position", start_position)
+    yaw = start_yaw
+    c, s = math.cos(yaw), math.sin(yaw)
+    poses = [("left", x - s * half_width, y + c * half_width, z, yaw),
+             ("right", x + s * half_width, y - c * half_width, z, yaw)]
     for k in range(n_steps):
         if not (close_feet and k == n_steps - 1):
             yaw += turn_per_step
             c, s = math.cos(yaw), math.sin(yaw)  # + Rz(yaw) [step_length, lateral_step, step_height]
             x, y, z = x + (c * step_length - s * lateral_step), y + (s * step_length + c * lateral_step), z + step_height
-        foot(side)
-        side = _other(side)
-    if not all(math.isfinite(value) for pose in poses for value in pose[1:]):
+        offset = half_width if side == "left" else -half_width
+        poses.append((side, x - s * offset, y + c * offset, z, yaw))
+        side = "right" if side == "left" else "left"
+    flat_positions = [value for pose in poses for value in pose[1:4]]
+    if not _all_finite(poses):
         raise ValueError(f"the walk's footsteps are not finite (a step or turn too large): {poses}")
-    initial_left, initial_right, *footsteps = (Footstep._of_floats(*pose) for pose in poses)
-    return plan_from_footsteps(
-        footsteps, initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits
-    )
+    initial_left, initial_right, *footsteps = Footstep._many_of_floats(poses, flat_positions)
+    # (The footsteps alternate and start from the initial feet by construction: not checked again.)
+    timing, dz_vrp, ss_vrp_travel, b = _checked_parameters(timing, dz_vrp, ss_vrp_travel, GRAVITY)
+    return _plan(tuple(footsteps), initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits, b)
+
+
+def _check_position(name: str, position) -> tuple[float, float, float]:
+    """A finite 3-vector as three Python floats (a tuple of three numbers without numpy)."""
+    if type(position) is tuple and len(position) == 3:
+        values = position
+    else:
+        values = np.asarray(position, dtype=float).reshape(3).tolist()
+    return tuple(_check_finite(name, value) for value in values)
+
+
+def _all_finite(poses) -> bool:
+    """Whether every number of the ``(side, x, y, z, yaw)`` poses is finite."""
+    # A sum is finite only if every term is (inf and nan absorb, inf - inf is nan): one pass on
+    # floats decides the common case; a sum that overflowed (though every term is finite) is checked term by term.
+    if math.isfinite(sum([x + y + z + yaw for _, x, y, z, yaw in poses])):
+        return True
+    return all(math.isfinite(value) for pose in poses for value in pose[1:])
 
 
 def retimed(plan: WalkingPlan, durations) -> WalkingPlan:
@@ -478,15 +533,16 @@ def retimed(plan: WalkingPlan, durations) -> WalkingPlan:
     initial-transfer phases must keep their durations, since D2 fixed ``w2`` for them.
     """
     durations = np.array(durations, dtype=float)
-    old = plan.trajectory.durations
+    old = plan.trajectory._durations  # (read only here: no copy)
     if durations.shape != old.shape:
         raise ValueError(f"retimed: {old.size} phase durations expected, got shape {durations.shape}")
     if not np.all(np.isfinite(durations) & (durations > 0.0)):
         raise ValueError(f"retimed: phase durations must be finite and positive, got {durations}")
     if not np.array_equal(durations[:2], old[:2]):
         raise ValueError("retimed: the initial transfer (phases 0, 1) cannot be retimed (D2 fixed w2 for it)")
-    trajectory = DcmTrajectory(plan.trajectory.vrp_waypoints, durations, plan.b, plan.trajectory.order)
+    # (The constructor copies the waypoints: no need for the vrp_waypoints copy as well.)
+    trajectory = DcmTrajectory(plan.trajectory._waypoints, durations, plan.b, plan.trajectory.order)
     footsteps = plan.footsteps
-    schedule = _contact_schedule(trajectory.phase_start_times.tolist(), footsteps,
+    schedule = _contact_schedule(trajectory._phase_start_list(), footsteps,
                                  _stances(footsteps, plan.initial_feet), plan.initial_feet)
     return dataclasses.replace(plan, trajectory=trajectory, contact_schedule=schedule)
