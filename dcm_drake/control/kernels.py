@@ -28,11 +28,14 @@ if not numba.config.CACHE_DIR:  # (read by each cached function as it is declare
 # The kernels are compiled when this module is imported (or loaded from the cache), for arrays of
 # any layout, so a first call in the middle of a simulation (the first swing) costs nothing extra.
 # What a kernel only reads may be a read-only array (Drake returns some), what it writes may not.
-VEC, MAT = float64[:], float64[:, :]
+# The QP's own buffers are C-contiguous (CMAT): their rows are the loops' inner loops, which the
+# compiler vectorises only when it knows them contiguous.
+VEC, MAT, CMAT = float64[:], float64[:, :], float64[:, ::1]
 VEC_IN, MAT_IN, IDX = (Array(t, n, "A", readonly=True) for t, n in ((float64, 1), (float64, 2), (int64, 1)))
+CMAT_IN = Array(float64, 2, "C", readonly=True)
 
 
-@numba.njit(boolean(MAT, MAT), cache=True)
+@numba.njit(boolean(CMAT, CMAT), cache=True)
 def lu_solve_in_place(K, B) -> bool:
     """Solves ``K X = B`` by LU with partial pivoting, overwriting ``K`` (by its factors) and ``B``
     (by ``X``). Returns False, leaving both half-done, if ``K`` is singular (a zero pivot)."""
@@ -67,7 +70,7 @@ def lu_solve_in_place(K, B) -> bool:
     return True
 
 
-@numba.njit(boolean(MAT_IN, VEC_IN, MAT_IN, MAT_IN, VEC_IN, IDX, IDX, IDX, IDX, IDX, MAT, MAT, MAT), cache=True)
+@numba.njit(boolean(MAT_IN, VEC_IN, MAT_IN, MAT_IN, VEC_IN, IDX, IDX, IDX, IDX, IDX, CMAT, CMAT, CMAT), cache=True)
 def eliminate_constrained(M, h, Jc, foot_J, foot_rhs, fb, foot_rows, u, o, f_cols, K, RHS, T_ext) -> bool:
     """The rows ``u`` of ``T_ext = [T t]`` (``vdot = T z + t``, ``z = [f_stance, vdot_o]``) from the
     equality constraints, solved exactly (see :mod:`dcm_drake.control.qp`)::
@@ -106,7 +109,7 @@ def eliminate_constrained(M, h, Jc, foot_J, foot_rhs, fb, foot_rows, u, o, f_col
     return True
 
 
-@numba.njit(void(MAT_IN, VEC_IN, VEC_IN, MAT_IN, IDX, VEC_IN, VEC_IN, MAT, VEC), cache=True)
+@numba.njit(void(MAT_IN, VEC_IN, VEC_IN, MAT_IN, IDX, VEC_IN, VEC_IN, CMAT, VEC), cache=True)
 def acceleration_cost(task_J, task_w, task_rhs, H_vv_const, joints, posture_w, posture_rhs, H_vv, g_v):
     """The cost in the accelerations, ``1/2 vdot^T H_vv vdot + g_v^T vdot``, into ``H_vv``, ``g_v``:
     ``H_vv = const + sum_k w_k J_k^T J_k``, ``g_v = -sum_k w_k r_k J_k - w_post r_post`` (posture rows
@@ -131,7 +134,7 @@ def acceleration_cost(task_J, task_w, task_rhs, H_vv_const, joints, posture_w, p
         g_v[joints[j]] -= posture_w[j] * posture_rhs[j]
 
 
-@numba.njit(void(MAT_IN, IDX, MAT_IN, IDX, IDX, int64, MAT), cache=True)
+@numba.njit(void(MAT_IN, IDX, CMAT_IN, IDX, IDX, int64, CMAT), cache=True)
 def _times_T(A, rows, T_ext, u, o, nfs, out):
     """``out = A[rows] @ T_ext`` for ``T_ext``'s structure: dense rows ``u``, and rows ``o`` the unit
     vectors of the columns ``nfs + j`` (``vdot_o = z[nfs:]``)."""
@@ -149,7 +152,7 @@ def _times_T(A, rows, T_ext, u, o, nfs, out):
             out[i, nfs + j] += a[o[j]]
 
 
-@numba.njit(void(MAT_IN, VEC_IN, MAT_IN, VEC_IN, MAT_IN, MAT_IN, IDX, IDX, IDX, IDX, MAT_IN, MAT_IN, VEC_IN, MAT, MAT, MAT, VEC, MAT, VEC), cache=True)
+@numba.njit(void(CMAT_IN, VEC_IN, MAT_IN, VEC_IN, MAT_IN, CMAT_IN, IDX, IDX, IDX, IDX, MAT_IN, MAT_IN, VEC_IN, CMAT, CMAT, CMAT, VEC, CMAT, VEC), cache=True)
 def reduced_problem(H_vv, g_v, M, h, Jc, T_ext, u, o, f_index, act_rows, H_const, force_gradient,
                     force_sum_des, W, MT, H, g, A_tau, tau_offset):
     """The QP in ``z`` from the cost and dynamics in ``vdot = T z + t``::
@@ -210,7 +213,7 @@ def torque_and_limit_bounds(tau_offset, tau_limits, tau_start, z_limited, j_limi
         bl[z_limited[k]] = min(limit_lower[k] - drift, upper)
 
 
-@numba.njit(boolean(VEC_IN, MAT_IN, IDX, IDX, IDX, MAT_IN, VEC_IN, IDX, VEC, VEC, VEC), cache=True)
+@numba.njit(boolean(VEC_IN, CMAT_IN, IDX, IDX, IDX, CMAT_IN, VEC_IN, IDX, VEC, VEC, VEC), cache=True)
 def recover_solution(z, T_ext, u, o, f_index, A_tau, tau_offset, actuator_of_row, forces, vdot, tau) -> bool:
     """From the QP's solution ``z``: the contact forces (zero for the swinging feet), ``vdot = T z + t``
     and the torques ``A_tau z + tau_offset`` (row ``i`` is actuator ``actuator_of_row[i]``'s). False
