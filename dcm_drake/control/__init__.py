@@ -1,5 +1,5 @@
-"""Whole-body control math in numpy (no Drake import): the inverse-dynamics QP of
-:class:`dcm_drake.systems.whole_body_controller.WholeBodyController`."""
+"""Whole-body control math in numpy and numba-compiled kernels (no Drake import): the
+inverse-dynamics QP of :class:`dcm_drake.systems.whole_body_controller.WholeBodyController`."""
 
 from dcm_drake.control.qp import (
     QpResult,

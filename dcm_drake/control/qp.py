@@ -1,4 +1,5 @@
-"""Whole-body inverse-dynamics QP: pure numpy assembly plus the DAQP solve (no Drake import).
+"""Whole-body inverse-dynamics QP: its assembly (numpy, and the compiled kernels of
+:mod:`dcm_drake.control.kernels` for the per-tick arithmetic) plus the DAQP solve (no Drake import).
 
 The problem (per tick), in the unknowns ``f`` (3-D contact forces at the ``n_c`` contact points,
 world frame, stacked ``[f_0x, f_0y, f_0z, f_1x, ...]``, grouped foot by foot) and ``vdot``
@@ -25,7 +26,9 @@ stretched stance knee). Swinging-foot forces are dropped. This leaves 31 variabl
 support (24 forces + 7 upper-body accelerations) and 25 in single support, whose only constraints
 are the friction rows, simple ``f_z`` bounds and the torque rows, so DAQP's per-tick
 factorisation is 4-6x cheaper than for the full 49-variable problem. One DAQP workspace per
-contact configuration is kept, warm-started from its previous active set.
+contact configuration is kept, warm-started from its previous active set. The torque rows are
+kept in velocity order (rows of ``M``, ``h`` and ``J`` by slices), the solution's torques put back
+into actuator order.
 """
 
 from __future__ import annotations
@@ -91,7 +94,8 @@ class ContactSurface:
 
 @dataclass
 class QpResult:
-    """One solve's outcome. On failure ``vdot``, ``forces`` and ``tau`` hold NaN."""
+    """One solve's outcome. On success ``vdot``, ``forces`` and ``tau`` are finite; on failure they
+    hold NaN."""
 
     success: bool
     exitflag: int
