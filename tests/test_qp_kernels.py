@@ -105,13 +105,12 @@ def test_reduced_problem_is_the_substituted_cost(seed):
 
     z = rng.standard_normal(nz)
     forces, vdot, tau = np.zeros(3 * nfs), np.zeros(nv), np.zeros(len(act))
-    order = np.array([2, 0, 3, 1])
-    assert kernels.recover_solution(z, T_ext, u, o, p["f_index"], A_tau, tau_offset, order, forces, vdot, tau)
+    assert kernels.recover_solution(z, T_ext, u, o, p["f_index"], A_tau, tau_offset, forces, vdot, tau)
     np.testing.assert_allclose(vdot, T @ z + t, atol=1e-12)
-    np.testing.assert_allclose(tau[order], A_tau @ z + tau_offset, atol=1e-12)
+    np.testing.assert_allclose(tau, A_tau @ z + tau_offset, atol=1e-12)
     np.testing.assert_array_equal(forces[p["f_index"]], z[:nfs])
     z[0] = np.nan
-    assert not kernels.recover_solution(z, T_ext, u, o, p["f_index"], A_tau, tau_offset, order, forces, vdot, tau)
+    assert not kernels.recover_solution(z, T_ext, u, o, p["f_index"], A_tau, tau_offset, forces, vdot, tau)
 
 
 def test_torque_and_limit_bounds():

@@ -1,11 +1,12 @@
-"""Compiled (numba) kernels of the whole-body QP's per-tick reduction. Pure numpy + numba, no Drake.
+"""Compiled (numba) kernels of the whole-body controller's per-tick arithmetic: the QP's reduction
+and its task rows. Pure numpy + numba, no Drake.
 
 Why compiled: the reduction's elimination step is a dozen small gathers and one 18 x 18 solve with
 32 right-hand sides. In numpy that is a dozen calls and a LAPACK ``gesv``, each of which costs
 microseconds of call overhead on these tiny matrices -- and several times its micro-benchmark cost
 inside a simulation, whose contact solver evicts numpy's and LAPACK's code from the caches between
-ticks (``np.linalg.solve`` alone: 14 us in a loop, 60 us a tick in ``stand``). One compiled
-function with a few kilobytes of code does it all (measured in the issue-11 note).
+ticks (``np.linalg.solve`` alone: 14 us in a loop, 60 us a tick in ``stand``). A few compiled
+functions with a few kilobytes of code do it all (the QP's assembly: about 117 -> 45 us a tick).
 
 The compiled code is cached in ``dcm_drake.resources.cache_dir() / "numba"`` (or numba's own
 ``NUMBA_CACHE_DIR`` if set), not in the installed package: the first process to import this module
@@ -28,14 +29,11 @@ if not numba.config.CACHE_DIR:  # (read by each cached function as it is declare
 # The kernels are compiled when this module is imported (or loaded from the cache), for arrays of
 # any layout, so a first call in the middle of a simulation (the first swing) costs nothing extra.
 # What a kernel only reads may be a read-only array (Drake returns some), what it writes may not.
-# The QP's own buffers are C-contiguous (CMAT): their rows are the loops' inner loops, which the
-# compiler vectorises only when it knows them contiguous.
-VEC, MAT, CMAT = float64[:], float64[:, :], float64[:, ::1]
+VEC, MAT = float64[:], float64[:, :]
 VEC_IN, MAT_IN, IDX = (Array(t, n, "A", readonly=True) for t, n in ((float64, 1), (float64, 2), (int64, 1)))
-CMAT_IN = Array(float64, 2, "C", readonly=True)
 
 
-@numba.njit(boolean(CMAT, CMAT), cache=True)
+@numba.njit(boolean(MAT, MAT), cache=True)
 def lu_solve_in_place(K, B) -> bool:
     """Solves ``K X = B`` by LU with partial pivoting, overwriting ``K`` (by its factors) and ``B``
     (by ``X``). Returns False, leaving both half-done, if ``K`` is singular (a zero pivot)."""
@@ -70,8 +68,8 @@ def lu_solve_in_place(K, B) -> bool:
     return True
 
 
-@numba.njit(boolean(MAT_IN, VEC_IN, MAT_IN, MAT_IN, VEC_IN, IDX, IDX, IDX, IDX, IDX, CMAT, CMAT, CMAT), cache=True)
-def eliminate_constrained(M, h, Jc, foot_J, foot_rhs, fb, foot_rows, u, o, f_cols, K, RHS, T_ext) -> bool:
+@numba.njit(boolean(MAT_IN, VEC_IN, MAT_IN, MAT_IN, VEC_IN, IDX, IDX, IDX, IDX, IDX, MAT, MAT, MAT), cache=True)
+def eliminate_constrained(M, h, Jc, foot_J, foot_rhs, fb, foot_rows, u, o, f_index, K, RHS, T_ext) -> bool:
     """The rows ``u`` of ``T_ext = [T t]`` (``vdot = T z + t``, ``z = [f_stance, vdot_o]``) from the
     equality constraints, solved exactly (see :mod:`dcm_drake.control.qp`)::
 
@@ -80,11 +78,11 @@ def eliminate_constrained(M, h, Jc, foot_J, foot_rhs, fb, foot_rows, u, o, f_col
 
     i.e. ``K [T_u t_u] = RHS`` with ``K = [M_b; J_foot]`` restricted to the columns ``u`` and
     ``RHS = [[Jc_b^T, -M_bo, -h_b], [0, -J_foot,o, rhs_foot]]``. ``fb``: floating-base velocity
-    indices; ``foot_rows``: rows of ``foot_J`` of the stance feet; ``f_cols``: rows of ``Jc`` of the
+    indices; ``foot_rows``: rows of ``foot_J`` of the stance feet; ``f_index``: rows of ``Jc`` of the
     stance points. ``K`` (nu x nu) and ``RHS`` (nu x nz + 1) are scratch space; the rows ``o`` of
     ``T_ext`` are left as they are (a constant identity block). Returns False if ``K`` is singular.
     """
-    n_fb, nfs, no = fb.shape[0], f_cols.shape[0], o.shape[0]
+    n_fb, nfs, no = fb.shape[0], f_index.shape[0], o.shape[0]
     nz = nfs + no
     for r in range(u.shape[0]):
         row_is_base = r < n_fb
@@ -95,7 +93,7 @@ def eliminate_constrained(M, h, Jc, foot_J, foot_rhs, fb, foot_rows, u, o, f_col
             RHS[r, nfs + j] = -source[o[j]]
         if row_is_base:
             for j in range(nfs):
-                RHS[r, j] = Jc[f_cols[j], fb[r]]
+                RHS[r, j] = Jc[f_index[j], fb[r]]
             RHS[r, nz] = -h[fb[r]]
         else:
             for j in range(nfs):
@@ -109,7 +107,7 @@ def eliminate_constrained(M, h, Jc, foot_J, foot_rhs, fb, foot_rows, u, o, f_col
     return True
 
 
-@numba.njit(void(MAT_IN, VEC_IN, VEC_IN, MAT_IN, IDX, VEC_IN, VEC_IN, CMAT, VEC), cache=True)
+@numba.njit(void(MAT_IN, VEC_IN, VEC_IN, MAT_IN, IDX, VEC_IN, VEC_IN, MAT, VEC), cache=True)
 def acceleration_cost(task_J, task_w, task_rhs, H_vv_const, joints, posture_w, posture_rhs, H_vv, g_v):
     """The cost in the accelerations, ``1/2 vdot^T H_vv vdot + g_v^T vdot``, into ``H_vv``, ``g_v``:
     ``H_vv = const + sum_k w_k J_k^T J_k``, ``g_v = -sum_k w_k r_k J_k - w_post r_post`` (posture rows
@@ -134,7 +132,7 @@ def acceleration_cost(task_J, task_w, task_rhs, H_vv_const, joints, posture_w, p
         g_v[joints[j]] -= posture_w[j] * posture_rhs[j]
 
 
-@numba.njit(void(MAT_IN, IDX, CMAT_IN, IDX, IDX, int64, CMAT), cache=True)
+@numba.njit(void(MAT_IN, IDX, MAT_IN, IDX, IDX, int64, MAT), cache=True)
 def _times_T(A, rows, T_ext, u, o, nfs, out):
     """``out = A[rows] @ T_ext`` for ``T_ext``'s structure: dense rows ``u``, and rows ``o`` the unit
     vectors of the columns ``nfs + j`` (``vdot_o = z[nfs:]``)."""
@@ -152,7 +150,7 @@ def _times_T(A, rows, T_ext, u, o, nfs, out):
             out[i, nfs + j] += a[o[j]]
 
 
-@numba.njit(void(CMAT_IN, VEC_IN, MAT_IN, VEC_IN, MAT_IN, CMAT_IN, IDX, IDX, IDX, IDX, MAT_IN, MAT_IN, VEC_IN, CMAT, CMAT, CMAT, VEC, CMAT, VEC), cache=True)
+@numba.njit(void(MAT_IN, VEC_IN, MAT_IN, VEC_IN, MAT_IN, MAT_IN, IDX, IDX, IDX, IDX, MAT_IN, MAT_IN, VEC_IN, MAT, MAT, MAT, VEC, MAT, VEC), cache=True)
 def reduced_problem(H_vv, g_v, M, h, Jc, T_ext, u, o, f_index, act_rows, H_const, force_gradient,
                     force_sum_des, W, MT, H, g, A_tau, tau_offset):
     """The QP in ``z`` from the cost and dynamics in ``vdot = T z + t``::
@@ -213,11 +211,10 @@ def torque_and_limit_bounds(tau_offset, tau_limits, tau_start, z_limited, j_limi
         bl[z_limited[k]] = min(limit_lower[k] - drift, upper)
 
 
-@numba.njit(boolean(VEC_IN, CMAT_IN, IDX, IDX, IDX, CMAT_IN, VEC_IN, IDX, VEC, VEC, VEC), cache=True)
-def recover_solution(z, T_ext, u, o, f_index, A_tau, tau_offset, actuator_of_row, forces, vdot, tau) -> bool:
+@numba.njit(boolean(VEC_IN, MAT_IN, IDX, IDX, IDX, MAT_IN, VEC_IN, VEC, VEC, VEC), cache=True)
+def recover_solution(z, T_ext, u, o, f_index, A_tau, tau_offset, forces, vdot, tau) -> bool:
     """From the QP's solution ``z``: the contact forces (zero for the swinging feet), ``vdot = T z + t``
-    and the torques ``A_tau z + tau_offset`` (row ``i`` is actuator ``actuator_of_row[i]``'s). False
-    if ``z`` or the torques are not finite."""
+    and the torques ``A_tau z + tau_offset``. False if ``z`` or the torques are not finite."""
     nfs, nz = f_index.shape[0], z.shape[0]
     for a in range(nz):
         if not np.isfinite(z[a]):
@@ -238,7 +235,7 @@ def recover_solution(z, T_ext, u, o, f_index, A_tau, tau_offset, actuator_of_row
             value += A_tau[i, a] * z[a]
         if not np.isfinite(value):
             return False
-        tau[actuator_of_row[i]] = value
+        tau[i] = value
     return True
 
 

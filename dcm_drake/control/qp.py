@@ -26,9 +26,7 @@ stretched stance knee). Swinging-foot forces are dropped. This leaves 31 variabl
 support (24 forces + 7 upper-body accelerations) and 25 in single support, whose only constraints
 are the friction rows, simple ``f_z`` bounds and the torque rows, so DAQP's per-tick
 factorisation is 4-6x cheaper than for the full 49-variable problem. One DAQP workspace per
-contact configuration is kept, warm-started from its previous active set. The torque rows are
-kept in velocity order (rows of ``M``, ``h`` and ``J`` by slices), the solution's torques put back
-into actuator order.
+contact configuration is kept, warm-started from its previous active set.
 """
 
 from __future__ import annotations
@@ -52,15 +50,7 @@ from dcm_drake.control.kernels import (  # noqa: F401 (orientation_pd, rotation_
 
 #: DAQP's infinity: bounds at +-INF are never activated.
 INF = 1e30
-_NO_INDEX, _NO_VALUE = np.zeros(0, dtype=np.int64), np.zeros(0)  # (no joint limits)
-
-
-def _as_slice(indices):
-    """A slice equal to the index array if it is contiguous (cheaper numpy views), else it."""
-    indices = np.asarray(indices, dtype=int)
-    if len(indices) and np.array_equal(indices, np.arange(indices[0], indices[0] + len(indices))):
-        return slice(int(indices[0]), int(indices[0]) + len(indices))
-    return indices
+_NO_VALUE = np.zeros(0)  # (the joint state, when no joint is limited)
 
 
 @dataclass(frozen=True)
@@ -120,8 +110,6 @@ class _Configuration:
         mu = [qp.contacts[i].friction_coefficient for i in stance for _ in qp.foot_points[i]]
         f_min = [qp.contacts[i].min_normal_force for i in stance for _ in qp.foot_points[i]]
         self.nfs = nfs = 3 * len(points)
-        self.f_cols = _as_slice([3 * p + k for p in points for k in range(3)])
-        self.eq_foot_rows = _as_slice([6 * i + k for i in stance for k in range(6)])
         u = list(qp.fb) + [j for i in stance for j in qp.foot_velocities[i]]
         if len(set(u)) != len(u):
             raise ValueError("feet share velocity indices with each other or the floating base")
@@ -129,7 +117,8 @@ class _Configuration:
         self.o = np.setdiff1d(np.arange(qp.nv), self.u)
         self.nu_, self.no = len(self.u), len(self.o)
         self.nz = nz = nfs + self.no
-        # The same index sets as arrays, and the scratch space of K [T_u t_u] = RHS (kernels.py).
+        # The stance points' force columns (rows of Jc), the stance feet's rows of foot_J, and the
+        # scratch space of K [T_u t_u] = RHS (kernels.py).
         self.f_index = np.array([3 * p + k for p in points for k in range(3)], dtype=np.int64)
         self.foot_rows = np.array([6 * i + k for i in stance for k in range(6)], dtype=np.int64)
         self.K = np.zeros((self.nu_, self.nu_))
@@ -161,10 +150,11 @@ class _Configuration:
         #: Rows of z bounded by a joint limit, and their positions in ``qp.joints``.
         self.z_limited = nfs + np.flatnonzero(limited)
         self.j_limited = np.searchsorted(qp.joints, self.o[limited])
-        if qp.has_limits:  # bounds 2 (q_max - q - h v) / h^2: the constant parts
-            scale = 2.0 / qp.limit_horizon**2
-            self.limit_upper, self.limit_lower = scale * qp.q_upper[self.j_limited], scale * qp.q_lower[self.j_limited]
-            self.limit_scale = scale
+        # Bounds 2 (q_max - q - h v) / h^2: the horizon h and the constant parts (empty: no limits).
+        self.limit_horizon = qp.limit_horizon if qp.has_limits else 1.0
+        self.limit_scale = 2.0 / self.limit_horizon**2
+        q_upper, q_lower = (qp.q_upper, qp.q_lower) if qp.has_limits else (np.zeros(0), np.zeros(0))
+        self.limit_upper, self.limit_lower = (self.limit_scale * q[self.j_limited] for q in (q_upper, q_lower))
         m = n_simple + len(self.A)
         self.bu = np.full(m, INF)
         self.bl = np.full(m, -INF)
@@ -221,15 +211,8 @@ class WholeBodyQp:
     ):
         self.nv = int(nv)
         self.fb = np.asarray(floating_velocity_indices, dtype=int)
-        self._fb = _as_slice(self.fb)
         self.act = np.asarray(actuated_velocity_indices, dtype=int)
         self.n_act = len(self.act)
-        # The torque rows are kept in velocity order, not actuator order: the rows of M, h and J they
-        # read are then one slice (every joint actuated: the usual case), not a gather each tick;
-        # only the solution is put into actuator order.
-        velocity_order = np.argsort(self.act, kind="stable")
-        self._act_index = self.act[velocity_order]
-        self._actuator_of_row = velocity_order
         self.joints = np.setdiff1d(np.arange(self.nv), self.fb)
         self.contacts = tuple(contacts)
         for i, contact in enumerate(self.contacts):
@@ -256,7 +239,6 @@ class WholeBodyQp:
             raise ValueError("force_regularization and acceleration_regularization must be > 0 "
                              "(they make the QP Hessian positive definite)")
         self.tau_limits = torque_limits
-        self._tau_limits_rows = torque_limits[velocity_order]  # (in the torque rows' order)
         self.w_force_sum = float(force_sum_weight)
         self.w_force_reg = float(force_regularization)
         self.max_iterations = int(max_iterations)
@@ -274,7 +256,6 @@ class WholeBodyQp:
         self._H_vv_const = acceleration_regularization * np.eye(self.nv)
         self._H_vv_const[self.joints, self.joints] += posture_weights
         self._H_vv, self._g_v = np.zeros((self.nv, self.nv)), np.zeros(self.nv)
-        self.n_fb = len(self.fb)
         self._configs = {}
         self.t_assembly = self.t_solve = 0.0  # last solve's timings [s]
 
@@ -333,17 +314,12 @@ class WholeBodyQp:
                                      c.f_index, c.K, c.rhs, c.T_ext):
             self.t_assembly, self.t_solve = time.perf_counter() - t0, 0.0
             return self._failed(-100)
-        reduced_problem(self._H_vv, self._g_v, M, h, Jc, c.T_ext, c.u, c.o, c.f_index, self._act_index,
+        reduced_problem(self._H_vv, self._g_v, M, h, Jc, c.T_ext, c.u, c.o, c.f_index, self.act,
                         c.H_const, c.force_sum_gradient, force_sum_des, c.W, c.MT, c.H, c.g, c.A_tau,
                         c.tau_offset)
-        if c.has_limits:
-            torque_and_limit_bounds(c.tau_offset, self._tau_limits_rows, c.b_tau.start, c.z_limited,
-                                    c.j_limited, q_joints, v_joints, self.limit_horizon, c.limit_scale,
-                                    c.limit_upper, c.limit_lower, c.bu, c.bl)
-        else:
-            torque_and_limit_bounds(c.tau_offset, self._tau_limits_rows, c.b_tau.start, _NO_INDEX,
-                                    _NO_INDEX, _NO_VALUE, _NO_VALUE, 1.0, 1.0, _NO_VALUE, _NO_VALUE,
-                                    c.bu, c.bl)
+        q, v = (q_joints, v_joints) if c.has_limits else (_NO_VALUE, _NO_VALUE)  # (may be None then)
+        torque_and_limit_bounds(c.tau_offset, self.tau_limits, c.b_tau.start, c.z_limited, c.j_limited,
+                                q, v, c.limit_horizon, c.limit_scale, c.limit_upper, c.limit_lower, c.bu, c.bl)
 
         t1 = time.perf_counter()
         self.t_assembly = t1 - t0
@@ -362,7 +338,7 @@ class WholeBodyQp:
         self.t_solve = time.perf_counter() - t1
         forces, vdot, tau = np.empty(self.nf), np.empty(self.nv), np.empty(self.n_act)
         if exitflag <= 0 or not recover_solution(z, c.T_ext, c.u, c.o, c.f_index, c.A_tau, c.tau_offset,
-                                                 self._actuator_of_row, forces, vdot, tau):
+                                                 forces, vdot, tau):
             # Start this configuration from scratch next time (its active set may be corrupt).
             c.needs_setup = True
             return self._failed(exitflag, info.get("iterations", 0))

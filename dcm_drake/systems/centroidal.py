@@ -60,12 +60,6 @@ class MeasuredKinematics:
             self._com_velocity.setflags(write=False)
         return self._com_velocity
 
-    def com_and_velocity(self, plant_state) -> tuple[np.ndarray, np.ndarray]:
-        """``(com, com_velocity)`` at ``plant_state`` (what the estimator's every port reads)."""
-        if self._com is not None and self._com_velocity is not None and plant_state.tobytes() == self._key:
-            return self._com, self._com_velocity  # (the state is the one set last: both are known)
-        return self.com(plant_state), self.com_velocity(plant_state)
-
 
 class CentroidalStateEstimator(LeafSystem):
     """Centroidal quantities of the robot, computed from the full plant state (direct feedthrough).
@@ -111,4 +105,4 @@ class CentroidalStateEstimator(LeafSystem):
 
     def centroidal_state(self, plant_state) -> tuple[np.ndarray, np.ndarray]:
         """``(com, com_velocity)`` in world for a plant state vector."""
-        return self._kinematics.com_and_velocity(plant_state)
+        return self._kinematics.com(plant_state), self._kinematics.com_velocity(plant_state)

@@ -9,6 +9,7 @@ The torques are held in discrete state, i.e. they reach the plant one tick after
 were computed from.
 """
 
+import contextlib
 import math
 import time
 from dataclasses import asdict, dataclass, replace
@@ -305,7 +306,6 @@ class WholeBodyController(LeafSystem):
         self._base_linear = slice(int(fb[3]), int(fb[3]) + 3)
         start = pelvis.floating_positions_start()
         self._pelvis_quaternion = slice(start, start + 4)  # [w, x, y, z] (checked by the call above)
-        self._kinematics.invalidate()  # (the check above set states in the shared context)
         # F_des = (m / b^2)(com - vrp_cmd) - m g_vec - F_hat: the constant factor and term.
         self._force_gain, self._weight_force = self._mass / params.b**2, -self._mass * self._g_vec
         # An upper-body frame of a body on a revolute joint directly on the base: its angular
@@ -433,16 +433,10 @@ class WholeBodyController(LeafSystem):
 
     def _checked(self, joint, body):
         """``joint`` if its rotation chain gives Drake's pose of ``body`` at a random state, else None."""
-        plant, ctx = self._plant, self._ctx
-        rng = np.random.default_rng(1)
-        x = np.r_[plant.GetPositions(ctx) + 0.3 * rng.standard_normal(self._nq), np.zeros(self._nv)]
-        start = self._pelvis.floating_positions_start()
-        x[start:start + 4] /= np.linalg.norm(x[start:start + 4])
-        plant.SetPositionsAndVelocities(ctx, x)
-        R_expected = plant.EvalBodyPoseInWorld(ctx, body).rotation().matrix()
-        R, _ = joint.rotation_and_axis(quaternion_rotation(x[start:start + 4]), x[joint.q_index])
-        plant.SetDefaultContext(ctx)
-        self._kinematics.invalidate()
+        with self._random_state(seed=1, position_noise=0.3) as x:
+            start = self._pelvis.floating_positions_start()
+            R_expected = self._plant.EvalBodyPoseInWorld(self._ctx, body).rotation().matrix()
+            R, _ = joint.rotation_and_axis(quaternion_rotation(x[start:start + 4]), x[joint.q_index])
         return joint if np.allclose(R, R_expected, atol=1e-12) else None
 
     def _pelvis_is_world_velocity_base(self, fb) -> bool:
@@ -450,23 +444,39 @@ class WholeBodyController(LeafSystem):
         origin's velocity is v[fb[3:]] (world frame), as for Drake's quaternion floating joint;
         then its Jacobian queries are skipped each tick."""
         plant, ctx, W = self._plant, self._ctx, self._world
-        rng = np.random.default_rng(0)
-        x = np.r_[plant.GetPositions(ctx), rng.standard_normal(self._nv)]
-        x[:4] = rng.standard_normal(4)
-        x[:4] /= np.linalg.norm(x[:4])
-        plant.SetPositionsAndVelocities(ctx, x)
-        frame = self._pelvis.body_frame()
-        kV = JacobianWrtVariable.kV
-        J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._zero3, W, W)
-        bias = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._zero3, W, W).rotational()
+        with self._random_state(seed=0, random_quaternion=True, random_velocities=True) as x:
+            frame = self._pelvis.body_frame()
+            kV = JacobianWrtVariable.kV
+            J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._zero3, W, W)
+            bias = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._zero3, W, W).rotational()
+            start = self._pelvis.floating_positions_start()
+            R = plant.EvalBodyPoseInWorld(ctx, self._pelvis).rotation().matrix()
+            R_from_quaternion = quaternion_rotation(x[start:start + 4])
         expected = np.zeros_like(J)
         expected[:, fb] = np.eye(6)
+        return (np.allclose(J, expected, atol=1e-12) and np.allclose(bias, 0.0, atol=1e-12)
+                and np.allclose(R_from_quaternion, R, atol=1e-12))
+
+    @contextlib.contextmanager
+    def _random_state(self, seed, position_noise=0.0, random_quaternion=False, random_velocities=False):
+        """The model's context at a random state (for the construction-time checks of the queries
+        the ticks skip): the default positions plus ``position_noise`` times normal noise, the base
+        quaternion random or renormalised, velocities random or zero. Yields the state; the context
+        is reset to its defaults afterwards (and the shared kinematics told so)."""
+        plant, ctx = self._plant, self._ctx
+        rng = np.random.default_rng(seed)
+        q = plant.GetPositions(ctx) + (position_noise * rng.standard_normal(self._nq) if position_noise else 0.0)
+        x = np.r_[q, rng.standard_normal(self._nv) if random_velocities else np.zeros(self._nv)]
         start = self._pelvis.floating_positions_start()
-        R = plant.EvalBodyPoseInWorld(ctx, self._pelvis).rotation().matrix()
-        ok = (np.allclose(J, expected, atol=1e-12) and np.allclose(bias, 0.0, atol=1e-12)
-              and np.allclose(quaternion_rotation(x[start:start + 4]), R, atol=1e-12))
-        plant.SetDefaultContext(ctx)
-        return ok
+        if random_quaternion:
+            x[start:start + 4] = rng.standard_normal(4)
+        x[start:start + 4] /= np.linalg.norm(x[start:start + 4])
+        plant.SetPositionsAndVelocities(ctx, x)
+        try:
+            yield x
+        finally:
+            plant.SetDefaultContext(ctx)
+            self._kinematics.invalidate()
 
     def solve_qp(self, x, vrp_cmd, perturbation, contact, foot_refs, rpy_ref):
         """Runs the plant queries and one QP solve (what an update does); returns a QpResult.
