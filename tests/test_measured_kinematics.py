@@ -25,12 +25,13 @@ def _fresh_com(plant, x):
 
 
 def test_measured_kinematics_match_a_fresh_context_and_follow_the_state(plant_and_state):
+    """The CoM and its velocity are Drake's (to rounding: the controller's own model computes them)."""
     plant, x = plant_and_state
     kinematics = MeasuredKinematics(plant)
     for state in (x, x + 0.01, x):  # a new state, then back: always the state asked for
         com, com_velocity = _fresh_com(plant, state)
-        np.testing.assert_array_equal(kinematics.com(state), com)
-        np.testing.assert_array_equal(kinematics.com_velocity(state), com_velocity)
+        np.testing.assert_allclose(kinematics.com(state), com, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(kinematics.com_velocity(state), com_velocity, rtol=0, atol=1e-14)
     first = kinematics.com(x)
     assert kinematics.com(x.copy()) is first  # same bytes: not computed again
     with pytest.raises(ValueError):
@@ -46,7 +47,7 @@ def test_systems_refuse_kinematics_of_another_plant(plant_and_state):
 
 def test_walking_diagram_evaluates_the_model_once_per_state():
     """The estimator and the whole-body controller share one MeasuredKinematics: after a tick,
-    the controller's queries and the estimator's three ports set the state once. The model they
+    the controller's queries and the estimator's three ports evaluate the model once. The model they
     query is the controller's own, not the simulated plant."""
     diagram = dcm_drake.build_walking_diagram(dcm_drake.load_scenario("stand"))
     estimator = diagram.GetSubsystemByName("estimator")
@@ -55,17 +56,14 @@ def test_walking_diagram_evaluates_the_model_once_per_state():
     kinematics, plant = estimator._kinematics, estimator._kinematics.plant
     assert plant is not diagram.GetSubsystemByName("plant") and plant is controller._plant
     calls = []
-    original = plant.SetPositionsAndVelocities
+    state = kinematics._state
+    original = state.evaluate
 
-    class Counting:  # counts the state being set in the shared context
-        def __getattr__(self, name):
-            return getattr(plant, name)
+    def counting(tree, x):  # counts the evaluations of the shared model
+        calls.append(1)
+        return original(tree, x)
 
-        def SetPositionsAndVelocities(self, context, x):
-            calls.append(1)
-            return original(context, x)
-
-    kinematics.plant = Counting()
+    state.evaluate = counting
     context = diagram.CreateDefaultContext()
     diagram.ForcedPublish(context)
     controller.EvalUniquePeriodicDiscreteUpdate(controller.GetMyContextFromRoot(context))

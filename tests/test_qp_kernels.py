@@ -164,14 +164,3 @@ def test_foot_and_posture_rows_are_the_pd_laws():
     np.testing.assert_array_equal(q, x[q_index])
     np.testing.assert_array_equal(qd, x[v_index])
     np.testing.assert_allclose(rhs, 50.0 * (q_nominal - x[q_index]) - 14.0 * x[v_index], atol=1e-12)
-
-
-def test_revolute_child_rotation_is_the_joint_chain():
-    R_WP = RotationMatrix.MakeXRotation(0.4).matrix()
-    R_PF, R_BM = RotationMatrix.MakeYRotation(0.2).matrix(), RotationMatrix.MakeZRotation(-0.7).matrix()
-    axis = np.array([0.0, 0.6, 0.8])
-    R_WB, a_W = kernels.revolute_child_rotation(R_WP, R_PF, axis, 0.9, R_BM)
-    from pydrake.common.eigen_geometry import AngleAxis
-    R_FM = RotationMatrix(AngleAxis(0.9, axis)).matrix()
-    np.testing.assert_allclose(R_WB, R_WP @ R_PF @ R_FM @ R_BM.T, atol=1e-12)
-    np.testing.assert_allclose(a_W, R_WP @ R_PF @ axis, atol=1e-12)

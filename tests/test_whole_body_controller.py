@@ -375,6 +375,8 @@ def test_reduced_qp_matches_full_qp(robot, left_pyramid):
     x[7:plant.num_positions()] += 0.02 * rng.standard_normal(plant.num_positions() - 7)
     refs = standing_inputs(com, soles)
     refs[12] += 0.03
+    drake = plant.CreateDefaultContext()  # Drake's own model at x, for the full problem
+    plant.SetPositionsAndVelocities(drake, x)
     for contact in ([True, True], [True, False]):
         r = c.solve_qp(x, com + [0.01, -0.02, 0.0], np.zeros(3), contact, refs, [0.0, 0.05, 0.1])
         assert r.success
@@ -385,12 +387,12 @@ def test_reduced_qp_matches_full_qp(robot, left_pyramid):
         S = np.tile(np.eye(3), (1, qp.nc))
         H[:nf, :nf] = PARAMS.force_sum_weight * S.T @ S + PARAMS.force_regularization * np.eye(nf)
         g[:nf] = -PARAMS.force_sum_weight * S.T @ c.desired_contact_force(
-            plant.CalcCenterOfMassPositionInWorld(c._ctx), com + [0.01, -0.02, 0.0])
+            plant.CalcCenterOfMassPositionInWorld(drake), com + [0.01, -0.02, 0.0])
         WJ = c._task_w[:, None] * c._task_J
         H[nf:, nf:] = qp._H_vv_const + c._task_J.T @ WJ
         g[nf:] = -c._task_rhs @ WJ
-        M = plant.CalcMassMatrix(c._ctx)
-        h = (plant.CalcBiasTerm(c._ctx) - plant.CalcGravityGeneralizedForces(c._ctx)
+        M = plant.CalcMassMatrix(drake)
+        h = (plant.CalcBiasTerm(drake) - plant.CalcGravityGeneralizedForces(drake)
              + c._damping * x[plant.num_positions():])
         v = x[plant.num_positions():]
         g[nf + qp.joints] -= qp._posture_w * (

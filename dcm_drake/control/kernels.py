@@ -305,29 +305,9 @@ def quaternion_rotation(q) -> np.ndarray:
     ])
 
 
-@numba.njit(Tuple((MAT, VEC))(MAT_IN, MAT_IN, VEC_IN, float64, MAT_IN), cache=True)
-def revolute_child_rotation(R_WP, R_PF, axis_F, angle, R_BM):
-    """``(R_WB, a_W)`` of a body B on a revolute joint on body P: ``R_WB = R_WP R_PF R_FM R_BM^T``,
-    ``R_FM`` the rotation by ``angle`` about the unit ``axis_F`` (Rodrigues), and the axis in world
-    ``a_W = R_WP R_PF axis_F``."""
-    kx, ky, kz = axis_F[0], axis_F[1], axis_F[2]
-    s, c = math.sin(angle), math.cos(angle)
-    v = 1.0 - c
-    R_FM = np.array([
-        [c + kx * kx * v, kx * ky * v - kz * s, kx * kz * v + ky * s],
-        [ky * kx * v + kz * s, c + ky * ky * v, ky * kz * v - kx * s],
-        [kz * kx * v - ky * s, kz * ky * v + kx * s, c + kz * kz * v],
-    ])
-    R_WF = _mat3(R_WP, R_PF)
-    R_WB = _mat3(_mat3(R_WF, R_FM), R_BM.T)
-    a_W = np.empty(3)
-    for i in range(3):
-        a_W[i] = R_WF[i, 0] * kx + R_WF[i, 1] * ky + R_WF[i, 2] * kz
-    return R_WB, a_W
-
-
 # ---------------------------------------------------------------------------------------------
-# The controller's task rows (dcm_drake.systems.whole_body_controller), from Drake's queries.
+# The controller's task rows (dcm_drake.systems.whole_body_controller), from the model's
+# Jacobians (dcm_drake.control.rigid_body).
 
 @numba.njit(VEC(MAT_IN, VEC_IN), cache=True)
 def _spatial_velocity(J, v):
@@ -336,6 +316,22 @@ def _spatial_velocity(J, v):
         for j in range(v.shape[0]):
             V[r] += J[r, j] * v[j]
     return V
+
+
+@numba.njit(void(MAT_IN, Array(boolean, 1, "A", readonly=True), MAT_IN, VEC_IN, VEC_IN, MAT_IN, MAT_IN, float64,
+                 float64, MAT, VEC), cache=True)
+def orientation_rows(S, support, R_WB, V, A_bias, R_BF, R_des, kp, kd, J_rows, rhs_rows):
+    """A frame's orientation task rows ``J_w vdot = alpha_des - Jdot_w v``: its angular Jacobian (the
+    angular parts ``S[j, :3]`` of the motion axes of the velocities ``support`` on its body's path)
+    into ``J_rows``, and the PD :func:`orientation_pd` of its rotation ``R_WB R_BF`` towards ``R_des``
+    less its bias ``A_bias[:3]`` into ``rhs_rows``; ``V``: its body's spatial velocity (the angular
+    velocity first). See :mod:`dcm_drake.control.rigid_body`."""
+    for j in range(S.shape[0]):
+        for r in range(3):
+            J_rows[r, j] = S[j, r] if support[j] else 0.0
+    alpha = orientation_pd(_mat3(R_WB, R_BF), V[0:3], R_des, kp, kd)
+    for r in range(3):
+        rhs_rows[r] = alpha[r] - A_bias[r]
 
 
 @numba.njit(void(MAT_IN, VEC_IN, VEC_IN, float64, MAT, VEC), cache=True)

@@ -8,57 +8,83 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from dcm_drake.control.rigid_body import TreeState
+from dcm_drake.systems.model_tree import rigid_body_tree
+
 
 class MeasuredKinematics:
-    """One plant context holding the measured plant state, shared by the systems that query the model
-    at it (the estimator and the whole-body controller), so that the kinematics are computed once
-    per state, not once per system or per output port.
+    """The controller's model evaluated once per measured state, shared by the systems that query
+    it (the estimator and the whole-body controller): poses, velocities, Jacobian columns, mass
+    matrix, bias and CoM, all from one call of the compiled rigid-body tree
+    (:mod:`dcm_drake.control.rigid_body`, read off ``plant``).
 
-    :meth:`context` sets the state only when it differs (compared by its bytes, so the result is
-    exactly that of a fresh context), and Drake's own cache in the context then keeps the body
-    poses and velocities; the CoM and its velocity, which Drake does not cache, are kept here. A
-    pure cache: what it returns is a function of the state alone, whichever Drake context asked.
+    :meth:`tree_state` evaluates only when the state differs from the last (compared by its
+    bytes). A pure cache: what it returns is a function of the state alone, whichever system asked.
+    At construction the tree is checked against Drake's own queries at a random state.
+
+    Raises ValueError if the plant has a joint the tree does not model, or if the tree disagrees
+    with Drake (a model feature it does not know).
     """
+
+    #: The construction check's tolerance on ``M``, ``h``, the CoM and its velocity (relative to
+    #: each quantity's largest entry; the tree and Drake agree to about 1e-14).
+    CHECK_TOLERANCE = 1e-9
 
     def __init__(self, plant):
         self.plant = plant
         self._context = plant.CreateDefaultContext()
+        self.tree = rigid_body_tree(plant, self._context)
+        self._state = TreeState(self.tree)
+        self._rows = {index: row for row, index in enumerate(self.tree.body_index)}
         self._key = None
-        self._com = self._com_velocity = None
+        self._check_against_drake()
 
     @property
     def default_context(self):
-        """The context, for queries that do not depend on the state (masses, damping); call
-        :meth:`invalidate` after setting anything in it."""
+        """A context of the plant at its defaults, for queries that do not depend on the state
+        (masses, damping, frame offsets)."""
         return self._context
 
-    def invalidate(self) -> None:
-        """Forgets the state set last (after the context was changed from outside)."""
-        self._key = None
+    def body_row(self, body) -> int:
+        """The tree's row of a plant body (its index in :class:`TreeState`'s arrays)."""
+        return self._rows[int(body.index())]
 
-    def context(self, plant_state):
-        """The plant context at ``plant_state`` (nq + nv)."""
+    def tree_state(self, plant_state) -> TreeState:
+        """The tree evaluated at ``plant_state`` (nq + nv): read-only for callers."""
         key = plant_state.tobytes()
         if key != self._key:
-            self.plant.SetPositionsAndVelocities(self._context, plant_state)
-            self._key, self._com, self._com_velocity = key, None, None
-        return self._context
+            self._state.evaluate(self.tree, plant_state)
+            self._key = key
+        return self._state
 
     def com(self, plant_state) -> np.ndarray:
         """CoM position in world [m] at ``plant_state``."""
-        context = self.context(plant_state)
-        if self._com is None:
-            self._com = self.plant.CalcCenterOfMassPositionInWorld(context)
-            self._com.setflags(write=False)  # shared: callers get it, not a copy
-        return self._com
+        return self.tree_state(plant_state).com
 
     def com_velocity(self, plant_state) -> np.ndarray:
         """CoM velocity in world [m/s] at ``plant_state``."""
-        context = self.context(plant_state)
-        if self._com_velocity is None:
-            self._com_velocity = self.plant.CalcCenterOfMassTranslationalVelocityInWorld(context)
-            self._com_velocity.setflags(write=False)
-        return self._com_velocity
+        return self.tree_state(plant_state).com_velocity
+
+    def _check_against_drake(self):
+        plant = self.plant
+        context = plant.CreateDefaultContext()
+        rng = np.random.default_rng(0)
+        x = np.concatenate([plant.GetPositions(context) + 0.3 * rng.standard_normal(plant.num_positions()),
+                            rng.standard_normal(plant.num_velocities())])
+        plant.SetPositionsAndVelocities(context, x)  # (Drake normalises the quaternion too)
+        state = TreeState(self.tree)
+        state.evaluate(self.tree, x)
+        expected = {
+            "mass matrix": (state.M, plant.CalcMassMatrix(context)),
+            "bias term": (state.h, plant.CalcBiasTerm(context) - plant.CalcGravityGeneralizedForces(context)),
+            "CoM": (state.com, plant.CalcCenterOfMassPositionInWorld(context)),
+            "CoM velocity": (state.com_velocity, plant.CalcCenterOfMassTranslationalVelocityInWorld(context)),
+        }
+        for name, (ours, drakes) in expected.items():
+            error = np.max(np.abs(ours - drakes))
+            if not error <= self.CHECK_TOLERANCE * max(1.0, np.max(np.abs(drakes))):
+                raise ValueError(f"the controller's rigid-body model disagrees with the plant's {name} "
+                                 f"by {error:.3g}: the plant has a feature the model lacks")
 
 
 class CentroidalStateEstimator(LeafSystem):

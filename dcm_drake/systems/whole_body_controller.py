@@ -2,31 +2,31 @@
 VRP command into joint torques (Englsberger et al. IROS 2017, Sec. II: the desired CoM force
 ``F = (m / b^2)(x - v)`` is distributed over the contacts by a QP).
 
-Each tick it reads the plant state, queries the model on its own plant context (mass matrix, bias,
-gravity, contact-point and sole Jacobians, bias accelerations), assembles the QP of
-:mod:`dcm_drake.control.qp` and solves it with DAQP (warm-started from the previous active set).
+Each tick it reads the plant state, evaluates its own model there (mass matrix, bias, gravity,
+contact-point and sole Jacobians, bias accelerations: one call of the compiled rigid-body tree,
+shared with the estimator through :class:`~dcm_drake.systems.centroidal.MeasuredKinematics`),
+assembles the QP of :mod:`dcm_drake.control.qp` and solves it with DAQP (warm-started from the
+previous active set).
 The torques are held in discrete state, i.e. they reach the plant one tick after the state they
 were computed from.
 """
 
-import contextlib
 import math
 import time
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
-from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from dcm_drake.control.kernels import (
     all_finite,
+    orientation_rows,
     posture_rows,
-    quaternion_rotation,
-    revolute_child_rotation,
     stance_foot_rows,
     swing_foot_rows,
 )
-from dcm_drake.control.qp import ContactSurface, WholeBodyQp, orientation_pd, rpy_to_rotation
+from dcm_drake.control.qp import ContactSurface, WholeBodyQp, rpy_to_rotation
+from dcm_drake.control.rigid_body import frame_jacobian_and_bias, point_jacobians
 from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.method.walking_plan import SIDES
 from dcm_drake.robot import RobotInfo, robot_info
@@ -126,22 +126,6 @@ class WholeBodyControllerParams:
         if int(self.max_iterations) != self.max_iterations or self.max_iterations < 1:
             raise ValueError(f"WholeBodyControllerParams.max_iterations must be a positive "
                              f"integer, got {self.max_iterations}")
-
-
-@dataclass(frozen=True)
-class _RevoluteOnBase:
-    """A body on a revolute joint directly on the base: its rotation from the base's and the joint
-    angle, ``R_WB = R_WP R_PF R_FM(q) R_BM^T``, without a Drake query (a tick's dearest one)."""
-
-    q_index: int
-    v_index: int
-    R_PF: np.ndarray  # the joint's frame on the base (parent), in the base's frame
-    axis_F: np.ndarray  # its axis, in that frame
-    R_BM: np.ndarray  # the joint's frame on the body (child), in the body's frame
-
-    def rotation_and_axis(self, R_WP, angle):
-        """``(R_WB, axis in world)`` for the base's rotation ``R_WP`` and the joint ``angle``."""
-        return revolute_child_rotation(R_WP, self.R_PF, self.axis_F, angle, self.R_BM)
 
 
 class WholeBodyController(LeafSystem):
@@ -249,12 +233,11 @@ class WholeBodyController(LeafSystem):
         self._q_index, self._q_nominal = q_index, q_nominal
         self._posture_weights = self._joint_posture_weights(plant, info, params, v_to_row)
 
-        self._world = plant.world_frame()
-        self._foot_frames, self._sole_frames, self._corners = [], [], []
+        self._foot_rows, self._soles, self._corners = [], [], []
         for side in SIDES:
             foot = info.feet[side]
-            self._foot_frames.append(plant.GetBodyByName(foot.body).body_frame())
-            self._sole_frames.append(plant.GetFrameByName(foot.sole_frame))
+            self._foot_rows.append(self._kinematics.body_row(plant.GetBodyByName(foot.body)))
+            self._soles.append(self._frame_on_row(plant.GetFrameByName(foot.sole_frame)))
             corners = np.asarray(foot.contact_points, dtype=float)
             if corners.ndim != 2 or corners.shape[1] != 3 or corners.shape[0] < 3:
                 raise ValueError(f"robot.feet[{side!r}].contact_points must be (k >= 3, 3), "
@@ -266,12 +249,15 @@ class WholeBodyController(LeafSystem):
                            tuple(plant.GetJointByName(n).velocity_start() for n in info.feet[side].leg_joints),
                            params.friction_coefficient, params.min_normal_force)
             for side in SIDES)
-        self._upper_frames = [plant.GetFrameByName(name) for name in info.upper_body_frames]
+        # Orientation tasks: the base's body frame, then the upper-body frames (row, R_BF, gains).
+        upper = [self._frame_on_row(plant.GetFrameByName(name)) for name in info.upper_body_frames]
+        self._orientation_frames = [(*self._frame_on_row(pelvis.body_frame())[:2], params.pelvis_kp, params.pelvis_kd)]
+        self._orientation_frames += [(row, R_BF, params.torso_kp, params.torso_kd) for row, R_BF, _ in upper]
         self._mass = plant.CalcTotalMass(self._ctx)
         self._g_vec = np.asarray(plant.gravity_field().gravity_vector(), dtype=float)
 
         p = params
-        n_upper = 3 * len(self._upper_frames)
+        n_upper = 3 * len(upper)
         self._feet_row0 = 3 + n_upper  # task rows: base orientation, upper-body frames, feet
         n_task = self._feet_row0 + 6 * len(SIDES)
         self.qp = WholeBodyQp(
@@ -298,23 +284,17 @@ class WholeBodyController(LeafSystem):
         self._task_w = np.zeros(n_task)
         self._task_w[0:3] = p.pelvis_weight
         self._task_w[3:self._feet_row0] = p.torso_weight
-        self._task_J[0:3, fb[:3]] = np.eye(3)  # pelvis rows (overwritten if not trivial)
+        self._sole_J, self._sole_bias, self._sole_p = np.zeros((6, nv)), np.zeros(6), np.zeros(3)
+        self._h = np.zeros(nv)
         self._zero3 = np.zeros(3)
         self._rpy_cached, self._R_des = None, None
         self._swing_yaw = [(None, None)] * len(SIDES)  # per foot: (yaw, its level-sole rotation)
-        self._pelvis_rows = self._pelvis_is_world_velocity_base(fb)
+        # The floating base's velocities are the pelvis's angular velocity and its origin's
+        # velocity, both in world (Drake's quaternion floating joint: the model checks it), so a
+        # force at the pelvis origin has the generalised force F on the base's linear rows.
         self._base_linear = slice(int(fb[3]), int(fb[3]) + 3)
-        start = pelvis.floating_positions_start()
-        self._pelvis_quaternion = slice(start, start + 4)  # [w, x, y, z] (checked by the call above)
         # F_des = (m / b^2)(com - vrp_cmd) - m g_vec - F_hat: the constant factor and term.
         self._force_gain, self._weight_force = self._mass / params.b**2, -self._mass * self._g_vec
-        # An upper-body frame of a body on a revolute joint directly on the base: its angular
-        # Jacobian row block is the base's plus the joint axis (in world) in the joint's column,
-        # computed without queries (``None``: general Jacobian queries each tick).
-        self._upper_joints = [self._joint_on_base(frame, fb) for frame in self._upper_frames]
-        for k, joint in enumerate(self._upper_joints):
-            if joint is not None:
-                self._task_J[3 + 3 * k:6 + 3 * k, fb[:3]] = np.eye(3)
         #: Last QP result (diagnostics; not part of the Drake state).
         self.last_result = None
         #: Set to a list to collect per-tick (queries, assembly, solve) times [s].
@@ -414,69 +394,11 @@ class WholeBodyController(LeafSystem):
                 weights[v_to_row[joint.velocity_start()]] = info.posture_weights.get(joint.name(), default)
         return weights
 
-    def _joint_on_base(self, frame, fb):
-        """A :class:`_RevoluteOnBase` if ``frame`` is the body frame of a body on a revolute joint
-        directly on the (world-velocity) base, else None."""
-        plant, body = self._plant, frame.body()
-        if not (self._pelvis_rows and frame.index() == body.body_frame().index()):
-            return None
-        for i in plant.GetJointIndices():
-            joint = plant.get_joint(i)
-            if (joint.child_body().index() == body.index() and joint.type_name() == "revolute"
-                    and joint.parent_body().index() == self._pelvis.index()):
-                return self._checked(_RevoluteOnBase(
-                    joint.position_start(), joint.velocity_start(),
-                    joint.frame_on_parent().GetFixedPoseInBodyFrame().rotation().matrix(),
-                    np.asarray(joint.revolute_axis(), dtype=float),
-                    joint.frame_on_child().GetFixedPoseInBodyFrame().rotation().matrix()), body)
-        return None
-
-    def _checked(self, joint, body):
-        """``joint`` if its rotation chain gives Drake's pose of ``body`` at a random state, else None."""
-        with self._random_state(seed=1, position_noise=0.3) as x:
-            start = self._pelvis.floating_positions_start()
-            R_expected = self._plant.EvalBodyPoseInWorld(self._ctx, body).rotation().matrix()
-            R, _ = joint.rotation_and_axis(quaternion_rotation(x[start:start + 4]), x[joint.q_index])
-        return joint if np.allclose(R, R_expected, atol=1e-12) else None
-
-    def _pelvis_is_world_velocity_base(self, fb) -> bool:
-        """True if the pelvis angular velocity is v[fb[:3]] (world frame) with zero bias and its
-        origin's velocity is v[fb[3:]] (world frame), as for Drake's quaternion floating joint;
-        then its Jacobian queries are skipped each tick."""
-        plant, ctx, W = self._plant, self._ctx, self._world
-        with self._random_state(seed=0, random_quaternion=True, random_velocities=True) as x:
-            frame = self._pelvis.body_frame()
-            kV = JacobianWrtVariable.kV
-            J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._zero3, W, W)
-            bias = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._zero3, W, W).rotational()
-            start = self._pelvis.floating_positions_start()
-            R = plant.EvalBodyPoseInWorld(ctx, self._pelvis).rotation().matrix()
-            R_from_quaternion = quaternion_rotation(x[start:start + 4])
-        expected = np.zeros_like(J)
-        expected[:, fb] = np.eye(6)
-        return (np.allclose(J, expected, atol=1e-12) and np.allclose(bias, 0.0, atol=1e-12)
-                and np.allclose(R_from_quaternion, R, atol=1e-12))
-
-    @contextlib.contextmanager
-    def _random_state(self, seed, position_noise=0.0, random_quaternion=False, random_velocities=False):
-        """The model's context at a random state (for the construction-time checks of the queries
-        the ticks skip): the default positions plus ``position_noise`` times normal noise, the base
-        quaternion random or renormalised, velocities random or zero. Yields the state; the context
-        is reset to its defaults afterwards (and the shared kinematics told so)."""
-        plant, ctx = self._plant, self._ctx
-        rng = np.random.default_rng(seed)
-        q = plant.GetPositions(ctx) + (position_noise * rng.standard_normal(self._nq) if position_noise else 0.0)
-        x = np.r_[q, rng.standard_normal(self._nv) if random_velocities else np.zeros(self._nv)]
-        start = self._pelvis.floating_positions_start()
-        if random_quaternion:
-            x[start:start + 4] = rng.standard_normal(4)
-        x[start:start + 4] /= np.linalg.norm(x[start:start + 4])
-        plant.SetPositionsAndVelocities(ctx, x)
-        try:
-            yield x
-        finally:
-            plant.SetDefaultContext(ctx)
-            self._kinematics.invalidate()
+    def _frame_on_row(self, frame):
+        """``(tree row of the frame's body, R_BF, p_BF)``: where the frame is on its body."""
+        X_BF = frame.CalcPoseInBodyFrame(self._ctx)
+        return (self._kinematics.body_row(frame.body()), X_BF.rotation().matrix(),
+                np.asarray(X_BF.translation(), dtype=float))
 
     def solve_qp(self, x, vrp_cmd, perturbation, contact, foot_refs, rpy_ref):
         """Runs the plant queries and one QP solve (what an update does); returns a QpResult.
@@ -484,78 +406,49 @@ class WholeBodyController(LeafSystem):
         ``contact`` is a bool sequence [left, right]; the other arguments are the input ports'
         values."""
         t0 = time.perf_counter()
-        plant, W, p = self._plant, self._world, self._params
+        p = self._params
         # (No copies for the ports' float arrays: asarray returns them as they are.)
         x, rpy_ref, perturbation = (np.asarray(a, dtype=float) for a in (x, rpy_ref, perturbation))
         contact = np.asarray(contact, dtype=bool)
-        kV = JacobianWrtVariable.kV
-        zero3 = self._zero3
-        ctx = self._kinematics.context(x)
+        model = self._kinematics.tree_state(x)
+        tree = self._kinematics.tree
+        S, R, V, A_bias, supports = model.S, model.R, model.V, model.A_bias, tree.supports
         v = x[self._nq:]
-        M = plant.CalcMassMatrix(ctx)
-        h = plant.CalcBiasTerm(ctx)
-        h -= plant.CalcGravityGeneralizedForces(ctx)
-        h += self._damping * v
-        # F_hat on the floating base, at the pelvis origin.
-        if self._pelvis_rows:  # its generalised force is F_hat itself, on the base's linear rows
-            h[self._base_linear] -= perturbation
-        elif perturbation is not zero3 and perturbation.any():
-            J_pelvis = plant.CalcJacobianTranslationalVelocity(ctx, kV, self._pelvis.body_frame(), zero3, W, W)
-            h -= J_pelvis.T @ perturbation
-        com = self._kinematics.com(x)
+        M, h = model.M, self._h
+        np.multiply(self._damping, v, out=h)
+        h += model.h
+        h[self._base_linear] -= perturbation  # F_hat on the floating base, at the pelvis origin
+        com = model.com
 
         task_J, task_rhs, task_w = self._task_J, self._task_rhs, self._task_w
-        # Pelvis and torso orientation (angular rows of their spatial Jacobians).
+        # Base and upper-body orientation (angular rows of their spatial Jacobians).
         rpy_key = rpy_ref.tobytes()
         if rpy_key != self._rpy_cached:
             self._R_des, self._rpy_cached = rpy_to_rotation(rpy_ref), rpy_key
-        R_des = self._R_des
-        if self._pelvis_rows:
-            R_pelvis = quaternion_rotation(x[self._pelvis_quaternion])
-            task_rhs[0:3] = orientation_pd(R_pelvis, v[0:3], R_des, p.pelvis_kp, p.pelvis_kd)
-        else:
-            self._frame_orientation_task(self._pelvis.body_frame(), 0, v, R_des, p.pelvis_kp, p.pelvis_kd)
-        for k, frame in enumerate(self._upper_frames):
-            row = 3 + 3 * k
-            if self._upper_joints[k] is None:
-                self._frame_orientation_task(frame, row, v, R_des, p.torso_kp, p.torso_kd)
-                continue
-            joint = self._upper_joints[k]
-            # w_upper = w_base + a qd (a: joint axis in world); bias = w_base x a qd.
-            R, a = joint.rotation_and_axis(R_pelvis, x[joint.q_index])
-            w_pelvis = v[0:3]
-            qd = v[joint.v_index]
-            task_J[row:row + 3, joint.v_index] = a
-            a_qd = a * qd
-            rhs = orientation_pd(R, w_pelvis + a_qd, R_des, p.torso_kp, p.torso_kd)
-            wx, wy, wz = w_pelvis.tolist()
-            ax, ay, az = a_qd.tolist()
-            rhs[0] -= wy * az - wz * ay
-            rhs[1] -= wz * ax - wx * az
-            rhs[2] -= wx * ay - wy * ax
-            task_rhs[row:row + 3] = rhs
+        for k, (row, R_BF, kp, kd) in enumerate(self._orientation_frames):
+            orientation_rows(S, supports[row], R[row], V[row], A_bias[row], R_BF, self._R_des, kp, kd,
+                             task_J[3 * k:3 * k + 3], task_rhs[3 * k:3 * k + 3])
 
         # Feet: contact point Jacobians, sole Jacobians / bias / pose.
         Jc, foot_J, foot_rhs = self._Jc, self._foot_J, self._foot_rhs
+        J, bias, p_sole = self._sole_J, self._sole_bias, self._sole_p
         k = 0
         for i in range(2):
-            corners = self._corners[i]
-            sole = self._sole_frames[i]
+            corners, row = self._corners[i], self._foot_rows[i]
             n = 3 * corners.shape[1]
-            Jc[k:k + n] = plant.CalcJacobianTranslationalVelocity(
-                ctx, kV, self._foot_frames[i], corners, W, W)
+            point_jacobians(S, supports[row], R[row], model.p[row], corners, Jc[k:k + n])
             k += n
-            J = plant.CalcJacobianSpatialVelocity(ctx, kV, sole, zero3, W, W)
-            bias = plant.CalcBiasSpatialAcceleration(ctx, kV, sole, zero3, W, W).get_coeffs()
+            sole_row, R_BF, p_BF = self._soles[i]
+            frame_jacobian_and_bias(S, supports[sole_row], R[sole_row], model.p[sole_row], V[sole_row],
+                                    A_bias[sole_row], p_BF, J, bias, p_sole)
             r0 = 6 * i
             t0_ = self._feet_row0 + r0
             if contact[i]:
                 stance_foot_rows(J, bias, v, p.stance_kd, foot_J[r0:r0 + 6], foot_rhs[r0:r0 + 6])
                 task_w[t0_:t0_ + 6] = 0.0
             else:
-                X = sole.CalcPoseInWorld(ctx)
                 ref = foot_refs[10 * i:10 * i + 10]
-                swing_foot_rows(J, bias, v, X.translation(), X.rotation().matrix(), ref, self._level_sole(i, ref[9]),
+                swing_foot_rows(J, bias, v, p_sole, R[sole_row] @ R_BF, ref, self._level_sole(i, ref[9]),
                                 p.swing_kp, p.swing_kd, p.swing_rot_kp, p.swing_rot_kd, foot_J[r0:r0 + 6],
                                 task_J[t0_:t0_ + 6], task_rhs[t0_:t0_ + 6])
                 task_w[t0_:t0_ + 6] = p.swing_weight
@@ -578,12 +471,3 @@ class WholeBodyController(LeafSystem):
             R = rpy_to_rotation((0.0, 0.0, yaw))
             self._swing_yaw[i] = (yaw, R)
         return R
-
-    def _frame_orientation_task(self, frame, row, v, R_des, kp, kd):
-        plant, ctx, W = self._plant, self._kinematics.default_context, self._world
-        kV = JacobianWrtVariable.kV
-        J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._zero3, W, W)[:3]
-        bias = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._zero3, W, W).rotational()
-        R = frame.CalcRotationMatrixInWorld(ctx).matrix()
-        self._task_J[row:row + 3] = J
-        self._task_rhs[row:row + 3] = orientation_pd(R, J @ v, R_des, kp, kd) - bias
