@@ -1,5 +1,6 @@
 """The whole-body QP's compiled kernels (dcm_drake.control.kernels) against numpy's own algebra."""
 
+import daqp
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -164,3 +165,53 @@ def test_foot_and_posture_rows_are_the_pd_laws():
     np.testing.assert_array_equal(q, x[q_index])
     np.testing.assert_array_equal(qd, x[v_index])
     np.testing.assert_allclose(rhs, 50.0 * (q_nominal - x[q_index]) - 14.0 * x[v_index], atol=1e-12)
+
+
+def _random_qp(rng, nz=12, n_simple=6, n_rows=10):
+    """A strictly convex QP with simple bounds on the first variables and general rows, whose
+    unconstrained optimum lies outside the bounds (so some constraints are active)."""
+    B = rng.standard_normal((nz, nz))
+    H = B @ B.T + 0.5 * np.eye(nz)
+    g = 5.0 * rng.standard_normal(nz)
+    A = rng.standard_normal((n_rows, nz))
+    bu = np.r_[rng.uniform(0.1, 1.0, n_simple), rng.uniform(0.1, 2.0, n_rows)]
+    bl = np.r_[-rng.uniform(0.1, 1.0, n_simple), np.full(n_rows, -1e30)]
+    return H, g, A, bu, bl
+
+
+def _on_active_set(H, g, A, bu, bl, active, at_upper):
+    nz, m = len(g), len(active)
+    z, L, Y, S, lam = np.zeros(nz), np.zeros((nz, nz)), np.zeros((nz, m)), np.zeros((m, m)), np.zeros(m)
+    ok = kernels.solve_on_active_set(H, g, A, bu, bl, np.asarray(active, dtype=np.int64),
+                                     np.asarray(at_upper, dtype=bool), 1e-6, 1e-12, z, L, Y, S, lam)
+    return ok, z
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1))
+def test_solve_on_active_set_is_daqps_optimum(seed):
+    """On DAQP's own active set the KKT solve accepts and returns DAQP's optimum; one active
+    constraint dropped, it refuses (the dropped constraint is violated) or, if it accepts, its
+    point is the same optimum (a constraint active with a zero multiplier)."""
+    H, g, A, bu, bl = _random_qp(np.random.default_rng(seed))
+    z_daqp, _, flag, info = daqp.solve(H, g, A, bu, bl, np.zeros(len(bu), dtype=np.int32))
+    assert flag == 1
+    active = np.flatnonzero(info["lam"])
+    ok, z = _on_active_set(H, g, A, bu, bl, active, info["lam"][active] > 0)
+    assert ok
+    np.testing.assert_allclose(z, z_daqp, atol=1e-7)
+    if len(active):
+        ok, z = _on_active_set(H, g, A, bu, bl, active[1:], info["lam"][active[1:]] > 0)
+        assert not ok or np.allclose(z, z_daqp, atol=1e-6)
+
+
+def test_solve_on_active_set_refuses_wrong_signs_and_singular_sets():
+    rng = np.random.default_rng(4)
+    H, g, A, bu, bl = _random_qp(rng)
+    _, _, flag, info = daqp.solve(H, g, A, bu, bl, np.zeros(len(bu), dtype=np.int32))
+    active = np.flatnonzero(info["lam"])
+    assert len(active) > 0
+    at_upper = info["lam"][active] > 0
+    assert not _on_active_set(H, g, A, bu, bl, active, ~at_upper)[0]  # the other bounds: infeasible or wrong sign
+    twice = np.r_[active, active[:1]]  # a constraint twice: a singular KKT system
+    assert not _on_active_set(H, g, A, bu, bl, twice, np.r_[at_upper, at_upper[:1]])[0]

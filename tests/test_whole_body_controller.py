@@ -443,6 +443,26 @@ def test_reduced_qp_matches_full_qp(robot, left_pyramid):
         np.testing.assert_allclose(r.vdot, xf[nf:], atol=1e-5)
 
 
+def test_a_still_optimal_active_set_is_solved_directly():
+    """A tick whose previous active set is still optimal is solved on it (0 DAQP iterations),
+    and gives what DAQP, set up from scratch on the same problem, gives."""
+    plant, _, q0, com, soles = standing_reference()
+    c = WholeBodyController(plant, PARAMS, robot=robot_info())
+    x = np.r_[q0, np.zeros(plant.num_velocities())]
+    refs = standing_inputs(com, soles)
+    first = c.solve_qp(x, com, np.zeros(3), [True, True], refs, np.zeros(3))
+    x[plant.num_positions():] = 1e-3  # the next tick: a slightly different state and command
+    inputs = (x, com + [0.003, -0.002, 0.0], np.zeros(3), [True, True], refs, np.zeros(3))
+    fast = c.solve_qp(*inputs)
+    assert first.success and first.iterations > 0 and fast.success and fast.iterations == 0
+    c.qp._configuration(np.array([True, True])).needs_setup = True  # DAQP from scratch
+    cold = c.solve_qp(*inputs)
+    assert cold.success and cold.iterations > 0
+    np.testing.assert_allclose(fast.tau, cold.tau, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(fast.forces, cold.forces, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(fast.vdot, cold.vdot, rtol=0, atol=1e-8)
+
+
 # ---------------------------------------------------------------------------------------------
 # 2. Failures give the documented fallback.
 

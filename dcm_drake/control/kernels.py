@@ -239,6 +239,114 @@ def recover_solution(z, T_ext, u, o, f_index, A_tau, tau_offset, forces, vdot, t
     return True
 
 
+@numba.njit(boolean(MAT, int64), cache=True)
+def _cholesky_in_place(A, n) -> bool:
+    """The lower Cholesky factor of the leading ``n x n`` block of ``A`` into its lower triangle;
+    False if that block is not (numerically) positive definite."""
+    for j in range(n):
+        d = A[j, j]
+        for k in range(j):
+            d -= A[j, k] * A[j, k]
+        if not d > 0.0:
+            return False
+        d = math.sqrt(d)
+        A[j, j] = d
+        for i in range(j + 1, n):
+            value = A[i, j]
+            for k in range(j):
+                value -= A[i, k] * A[j, k]
+            A[i, j] = value / d
+    return True
+
+
+@numba.njit(void(MAT_IN, VEC, int64), cache=True)
+def _forward_in_place(L, b, n):
+    """``b = L^-1 b`` for the lower triangle of the leading ``n x n`` block of ``L``."""
+    for i in range(n):
+        value = b[i]
+        for k in range(i):
+            value -= L[i, k] * b[k]
+        b[i] = value / L[i, i]
+
+
+@numba.njit(boolean(MAT_IN, VEC_IN, MAT_IN, VEC_IN, VEC_IN, IDX, Array(boolean, 1, "A", readonly=True),
+                    float64, float64, VEC, MAT, MAT, MAT, VEC), cache=True)
+def solve_on_active_set(H, g, A, bu, bl, active, at_upper, primal_tol, dual_tol, z, L, Y, S, lam) -> bool:
+    """The QP ``min 1/2 z^T H z + g^T z`` s.t. ``bl <= C z <= bu`` (``C = [I; A]``: simple bounds on
+    the first ``len(bu) - len(A)`` variables, then the rows of ``A``) solved on a given active set,
+    if that set is optimal: the constraints ``active`` held at ``bu`` (``at_upper``) or ``bl``.
+
+    With ``H = L L^T`` the KKT system ``H z + g + C_W^T lam = 0``, ``C_W z = b_W`` is solved by the
+    range-space method (``Y = L^-1 C_W^T``: ``Y^T Y lam = -(b_W + Y^T L^-1 g)``, then
+    ``z = -L^-T (L^-1 g + Y lam)``). Returns True, with the solution in ``z``, if every other
+    constraint holds to ``primal_tol`` and every multiplier has its sign (>= -dual_tol at an upper
+    bound, <= dual_tol at a lower one): then ``z`` is the QP's optimum, the point an active-set
+    solver started from this set (DAQP's warm start) stops at without an iteration. False
+    otherwise (or on a singular system): then the caller solves the QP in full.
+    ``L`` (nz x nz), ``Y`` (nz x m), ``S`` (m x m) and ``lam`` (m) are scratch space; H is SPD.
+    """
+    nz, m = H.shape[0], active.shape[0]
+    n_simple = bu.shape[0] - A.shape[0]
+    for i in range(nz):
+        for j in range(i + 1):
+            L[i, j] = H[i, j]
+    if not _cholesky_in_place(L, nz):
+        return False
+    for i in range(nz):  # z holds u = L^-1 g for now
+        z[i] = g[i]
+    _forward_in_place(L, z, nz)
+    column = np.empty(nz)
+    for a in range(m):
+        k = active[a]
+        for i in range(nz):
+            column[i] = (1.0 if i == k else 0.0) if k < n_simple else A[k - n_simple, i]
+        _forward_in_place(L, column, nz)
+        for i in range(nz):
+            Y[i, a] = column[i]
+    for a in range(m):  # S = Y^T Y; lam = -(b_W + Y^T u)
+        for b in range(a + 1):
+            value = 0.0
+            for i in range(nz):
+                value += Y[i, a] * Y[i, b]
+            S[a, b] = value
+        value = bu[active[a]] if at_upper[a] else bl[active[a]]
+        for i in range(nz):
+            value += Y[i, a] * z[i]
+        lam[a] = -value
+    if not _cholesky_in_place(S, m):
+        return False
+    _forward_in_place(S, lam, m)
+    for i in range(m - 1, -1, -1):  # lam = S^-T (S^-1 rhs)
+        value = lam[i]
+        for k in range(i + 1, m):
+            value -= S[k, i] * lam[k]
+        lam[i] = value / S[i, i]
+    for a in range(m):
+        if (at_upper[a] and lam[a] < -dual_tol) or (not at_upper[a] and lam[a] > dual_tol):
+            return False
+    for i in range(nz):  # z = -L^-T (u + Y lam)
+        value = z[i]
+        for a in range(m):
+            value += Y[i, a] * lam[a]
+        z[i] = value
+    for i in range(nz - 1, -1, -1):
+        value = z[i]
+        for k in range(i + 1, nz):
+            value -= L[k, i] * z[k]
+        z[i] = value / L[i, i]
+    for i in range(nz):
+        z[i] = -z[i]
+    for k in range(bu.shape[0]):  # every constraint holds (the active ones exactly, to rounding)
+        value = z[k] if k < n_simple else 0.0
+        if k >= n_simple:
+            row = A[k - n_simple]
+            for i in range(nz):
+                value += row[i] * z[i]
+        if value > bu[k] + primal_tol or value < bl[k] - primal_tol:
+            return False
+    return True
+
+
 @numba.njit(cache=True)
 def all_finite(*arrays) -> bool:
     """True if no element of any of the (1-D) arrays is NaN or infinite."""

@@ -285,7 +285,7 @@ class WholeBodyController(LeafSystem):
         self._task_w[0:3] = p.pelvis_weight
         self._task_w[3:self._feet_row0] = p.torso_weight
         self._sole_J, self._sole_bias, self._sole_p = np.zeros((6, nv)), np.zeros(6), np.zeros(3)
-        self._h = np.zeros(nv)
+        self._h, self._tau_clipped = np.zeros(nv), np.zeros(nu)
         self._zero3 = np.zeros(3)
         self._rpy_cached, self._R_des = None, None
         self._swing_yaw = [(None, None)] * len(SIDES)  # per foot: (yaw, its level-sole rotation)
@@ -360,7 +360,8 @@ class WholeBodyController(LeafSystem):
         self.last_result = result
         if result is not None and result.success:  # (success: finite torques and forces)
             # Safety only: the QP already keeps |tau| <= torque_limit_fraction * limit.
-            discrete_state.set_value(self._tau_index, np.clip(result.tau, -self._tau_limits, self._tau_limits))
+            tau = np.maximum(result.tau, -self._tau_limits, out=self._tau_clipped)
+            discrete_state.set_value(self._tau_index, np.minimum(tau, self._tau_limits, out=tau))
             discrete_state.set_value(self._force_index, result.force_sum)
         else:
             previous = context.get_discrete_state(self._tau_index).value()
