@@ -9,6 +9,7 @@ from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RotationMatrix
 
 from dcm_drake.control import kernels
+from dcm_drake.control.rigid_body import quaternion_rotation
 
 
 @settings(max_examples=40, deadline=None)
@@ -130,7 +131,7 @@ def test_torque_and_limit_bounds():
 def test_quaternion_rotation_is_drakes(q):
     q = np.asarray(q)
     expected = RotationMatrix(Quaternion(q / np.linalg.norm(q))).matrix()
-    np.testing.assert_allclose(kernels.quaternion_rotation(q), expected, atol=1e-12)
+    np.testing.assert_allclose(quaternion_rotation(q), expected, atol=1e-12)
 
 
 def test_all_finite():

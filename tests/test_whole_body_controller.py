@@ -443,6 +443,61 @@ def test_reduced_qp_matches_full_qp(robot, left_pyramid):
         np.testing.assert_allclose(r.vdot, xf[nf:], atol=1e-5)
 
 
+@pytest.mark.parametrize("robot", ["humanoid", pytest.param("talos", marks=needs_robot_data())])
+def test_task_rows_are_drakes_jacobians_and_the_pd_laws(robot):
+    """One foot in contact, one swinging: the rows the controller hands its QP are Drake's
+    Jacobians of the contact points, soles, base and upper-body frames, with right-hand sides the
+    PD laws less Drake's bias accelerations."""
+    from dcm_drake.control.kernels import orientation_pd
+    plant, _, q0, com, soles = standing_reference(robot)
+    info = robot_info(robot)
+    c = WholeBodyController(plant, PARAMS, robot=info)
+    rng = np.random.default_rng(11)
+    x = np.r_[q0, 0.3 * rng.standard_normal(plant.num_velocities())]
+    x[7:plant.num_positions()] += 0.05 * rng.standard_normal(plant.num_positions() - 7)
+    refs = standing_inputs(com, soles)
+    refs[10:13] += [0.05, 0.02, 0.04]
+    refs[19] = 0.2
+    rpy = np.array([0.02, 0.05, 0.1])
+    assert c.solve_qp(x, com, np.zeros(3), [True, False], refs, rpy).success
+    context, W, kV = plant.CreateDefaultContext(), plant.world_frame(), JacobianWrtVariable.kV
+    plant.SetPositionsAndVelocities(context, x)
+    v = x[plant.num_positions():]
+    k = 0
+    for i, side in enumerate(SIDES):
+        foot = info.feet[side]
+        corners = np.asarray(foot.contact_points, dtype=float).T
+        np.testing.assert_allclose(c._Jc[k:k + corners.size], plant.CalcJacobianTranslationalVelocity(
+            context, kV, plant.GetBodyByName(foot.body).body_frame(), corners, W, W), atol=1e-12)
+        k += corners.size
+        sole = plant.GetFrameByName(foot.sole_frame)
+        J = plant.CalcJacobianSpatialVelocity(context, kV, sole, np.zeros(3), W, W)
+        bias = plant.CalcBiasSpatialAcceleration(context, kV, sole, np.zeros(3), W, W).get_coeffs()
+        np.testing.assert_allclose(c._foot_J[6 * i:6 * i + 6], J, atol=1e-12)
+        if i == 0:  # stance: no slip, damped
+            np.testing.assert_allclose(c._foot_rhs[:6], -PARAMS.stance_kd * J @ v - bias, atol=1e-9)
+        else:  # swing: PD + feed-forward towards the reference, level sole at its yaw
+            rows = slice(c._feet_row0 + 6, c._feet_row0 + 12)
+            X = sole.CalcPoseInWorld(context)
+            a_lin = (refs[16:19] + PARAMS.swing_kp * (refs[10:13] - X.translation())
+                     + PARAMS.swing_kd * (refs[13:16] - (J @ v)[3:]))
+            a_ang = orientation_pd(X.rotation().matrix(), (J @ v)[:3], rpy_to_rotation([0.0, 0.0, 0.2]),
+                                   PARAMS.swing_rot_kp, PARAMS.swing_rot_kd)
+            np.testing.assert_allclose(c._task_J[rows], J, atol=1e-12)
+            np.testing.assert_allclose(c._task_rhs[rows], np.r_[a_ang, a_lin] - bias, atol=1e-9)
+            assert np.all(c._task_w[rows] == PARAMS.swing_weight)
+    assert np.all(c._task_w[c._feet_row0:c._feet_row0 + 6] == 0.0)
+    frames = [plant.GetBodyByName(info.base_body).body_frame()] + [plant.GetFrameByName(n) for n in info.upper_body_frames]
+    for k, frame in enumerate(frames):
+        kp, kd = (PARAMS.pelvis_kp, PARAMS.pelvis_kd) if k == 0 else (PARAMS.torso_kp, PARAMS.torso_kd)
+        J = plant.CalcJacobianSpatialVelocity(context, kV, frame, np.zeros(3), W, W)[:3]
+        bias = plant.CalcBiasSpatialAcceleration(context, kV, frame, np.zeros(3), W, W).rotational()
+        R = frame.CalcRotationMatrixInWorld(context).matrix()
+        np.testing.assert_allclose(c._task_J[3 * k:3 * k + 3], J, atol=1e-12)
+        np.testing.assert_allclose(c._task_rhs[3 * k:3 * k + 3],
+                                   orientation_pd(R, J @ v, rpy_to_rotation(rpy), kp, kd) - bias, atol=1e-9)
+
+
 def test_a_still_optimal_active_set_is_solved_directly():
     """A tick whose previous active set is still optimal is solved on it (0 DAQP iterations),
     and gives what DAQP, set up from scratch on the same problem, gives."""

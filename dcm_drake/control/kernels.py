@@ -8,9 +8,8 @@ inside a simulation, whose contact solver evicts numpy's and LAPACK's code from 
 ticks (``np.linalg.solve`` alone: 14 us in a loop, 60 us a tick in ``stand``). A few compiled
 functions with a few kilobytes of code do it all (the QP's assembly: about 117 -> 45 us a tick).
 
-The compiled code is cached in ``dcm_drake.resources.cache_dir() / "numba"`` (or numba's own
-``NUMBA_CACHE_DIR`` if set), not in the installed package: the first process to import this module
-compiles it (about ten seconds), later ones load it (a fraction of a second).
+The compiled code is cached (:mod:`dcm_drake.control._numba`): the first process to import this
+module compiles it (about ten seconds), later ones load it (a fraction of a second).
 """
 
 from __future__ import annotations
@@ -19,18 +18,10 @@ import math
 
 import numba
 import numpy as np
-from numba.types import Array, Tuple, boolean, float64, int64, void
+from numba.types import boolean, float64, int64, void
 
-from dcm_drake.resources import cache_dir
-
-if not numba.config.CACHE_DIR:  # (read by each cached function as it is declared below)
-    numba.config.CACHE_DIR = str(cache_dir() / "numba")
-
-# The kernels are compiled when this module is imported (or loaded from the cache), for arrays of
-# any layout, so a first call in the middle of a simulation (the first swing) costs nothing extra.
-# What a kernel only reads may be a read-only array (Drake returns some), what it writes may not.
-VEC, MAT = float64[:], float64[:, :]
-VEC_IN, MAT_IN, IDX = (Array(t, n, "A", readonly=True) for t, n in ((float64, 1), (float64, 2), (int64, 1)))
+from dcm_drake.control._numba import BOOL_IN, IDX, MASK, MAT, MAT_IN, TEN_IN, VEC, VEC_IN
+from dcm_drake.control.rigid_body import frame_jacobian_and_bias, point_jacobians
 
 
 @numba.njit(boolean(MAT, MAT), cache=True)
@@ -269,7 +260,7 @@ def _forward_in_place(L, b, n):
         b[i] = value / L[i, i]
 
 
-@numba.njit(boolean(MAT_IN, VEC_IN, MAT_IN, VEC_IN, VEC_IN, IDX, Array(boolean, 1, "A", readonly=True),
+@numba.njit(boolean(MAT_IN, VEC_IN, MAT_IN, VEC_IN, VEC_IN, IDX, BOOL_IN,
                     float64, float64, VEC, MAT, MAT, MAT, VEC), cache=True)
 def solve_on_active_set(H, g, A, bu, bl, active, at_upper, primal_tol, dual_tol, z, L, Y, S, lam) -> bool:
     """The QP ``min 1/2 z^T H z + g^T z`` s.t. ``bl <= C z <= bu`` (``C = [I; A]``: simple bounds on
@@ -400,19 +391,6 @@ def orientation_pd(R, w, R_des, kp, kd) -> np.ndarray:
     return kp * rotation_log(_mat3(R_des, R.T)) - kd * w
 
 
-@numba.njit(MAT(VEC_IN), cache=True)
-def quaternion_rotation(q) -> np.ndarray:
-    """The rotation matrix of the unit quaternion ``q = [w, x, y, z]`` (normalised first, as Drake's
-    floating joint does)."""
-    n = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
-    w, x, y, z = q[0] / n, q[1] / n, q[2] / n, q[3] / n
-    return np.array([
-        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
-        [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
-        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
-    ])
-
-
 # ---------------------------------------------------------------------------------------------
 # The controller's task rows (dcm_drake.systems.whole_body_controller), from the model's
 # Jacobians (dcm_drake.control.rigid_body).
@@ -426,7 +404,7 @@ def _spatial_velocity(J, v):
     return V
 
 
-@numba.njit(void(MAT_IN, Array(boolean, 1, "A", readonly=True), MAT_IN, VEC_IN, VEC_IN, MAT_IN, MAT_IN, float64,
+@numba.njit(void(MAT_IN, BOOL_IN, MAT_IN, VEC_IN, VEC_IN, MAT_IN, MAT_IN, float64,
                  float64, MAT, VEC), cache=True)
 def orientation_rows(S, support, R_WB, V, A_bias, R_BF, R_des, kp, kd, J_rows, rhs_rows):
     """A frame's orientation task rows ``J_w vdot = alpha_des - Jdot_w v``: its angular Jacobian (the
@@ -465,6 +443,47 @@ def swing_foot_rows(J, bias, v, p_W, R_W, ref, R_level, kp, kd, rot_kp, rot_kd, 
         task_rhs_rows[r] = a_ang[r] - bias[r]
         a_lin = ref[6 + r] + kp * (ref[r] - p_W[r]) + kd * (ref[3 + r] - V[3 + r])
         task_rhs_rows[3 + r] = a_lin - bias[3 + r]
+
+
+@numba.njit(void(MAT_IN, TEN_IN, MAT_IN, MAT_IN, MAT_IN, MASK, IDX, TEN_IN, MAT_IN, MAT_IN, IDX, MAT_IN, IDX, IDX,
+                 TEN_IN, MAT_IN, BOOL_IN, VEC_IN, TEN_IN, VEC_IN, VEC_IN, int64, MAT, MAT, VEC, MAT, VEC, VEC),
+            cache=True)
+def task_rows(S, R, p, V, A_bias, supports, orientation_rows_of, R_BF, orientation_gains, R_des, foot_rows,
+              corners, corner_start, sole_rows, sole_R_BF, sole_p_BF, contact, foot_refs, R_level, gains, v,
+              feet_row0, Jc, foot_J, foot_rhs, task_J, task_rhs, task_w):
+    """Every task row of a tick from the evaluated rigid-body tree (``S``, ``R``, ``p``, ``V``,
+    ``A_bias``, ``supports``: :class:`~dcm_drake.control.rigid_body.TreeState` and its tree):
+
+    * the orientation rows (:func:`orientation_rows`) of the frames on the tree rows
+      ``orientation_rows_of`` (rotations ``R_BF`` in their bodies, ``orientation_gains`` (kp, kd)
+      each) towards ``R_des``, three task rows each from row 0;
+    * per foot ``i``: the contact points' Jacobians (``corners[:, corner_start[i]:corner_start[i+1]]``
+      on tree row ``foot_rows[i]``) into ``Jc``; its sole's (tree row ``sole_rows[i]``, pose
+      ``sole_R_BF[i]``, ``sole_p_BF[i]`` in that body) no-slip rows when in ``contact`` (task weight
+      0), else its swing rows towards ``foot_refs[10 i:10 i + 10]`` and the level sole
+      ``R_level[i]`` (task rows from ``feet_row0 + 6 i``, weight ``gains[5]``);
+      ``gains = [stance_kd, swing_kp, swing_kd, swing_rot_kp, swing_rot_kd, swing_weight]``.
+    """
+    for k in range(orientation_rows_of.shape[0]):
+        row = orientation_rows_of[k]
+        orientation_rows(S, supports[row], R[row], V[row], A_bias[row], R_BF[k], R_des, orientation_gains[k, 0],
+                         orientation_gains[k, 1], task_J[3 * k:3 * k + 3], task_rhs[3 * k:3 * k + 3])
+    J, bias, p_sole = np.empty((6, S.shape[0])), np.empty(6), np.empty(3)
+    for i in range(foot_rows.shape[0]):
+        a, b, row = corner_start[i], corner_start[i + 1], foot_rows[i]
+        point_jacobians(S, supports[row], R[row], p[row], corners[:, a:b], Jc[3 * a:3 * b])
+        sole = sole_rows[i]
+        frame_jacobian_and_bias(S, supports[sole], R[sole], p[sole], V[sole], A_bias[sole], sole_p_BF[i], J, bias,
+                                p_sole)
+        r0, t0 = 6 * i, feet_row0 + 6 * i
+        if contact[i]:
+            stance_foot_rows(J, bias, v, gains[0], foot_J[r0:r0 + 6], foot_rhs[r0:r0 + 6])
+            task_w[t0:t0 + 6] = 0.0
+        else:
+            swing_foot_rows(J, bias, v, p_sole, _mat3(R[sole], sole_R_BF[i]), foot_refs[10 * i:10 * i + 10], R_level[i],
+                            gains[1], gains[2], gains[3], gains[4], foot_J[r0:r0 + 6], task_J[t0:t0 + 6],
+                            task_rhs[t0:t0 + 6])
+            task_w[t0:t0 + 6] = gains[5]
 
 
 @numba.njit(void(VEC_IN, IDX, IDX, VEC_IN, float64, float64, VEC, VEC, VEC), cache=True)

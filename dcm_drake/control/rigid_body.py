@@ -23,16 +23,12 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
-from numba.types import Array, boolean, float64, int64, void
+from numba.types import float64, void
 
-from dcm_drake.control.kernels import quaternion_rotation  # (also sets numba's cache directory)
+from dcm_drake.control._numba import BOOL_IN, IDX, MASK, MAT, MAT_IN, TEN, TEN_IN, VEC, VEC_IN
 
 #: Joint types of :attr:`RigidBodyTree.joint_type`.
 WELD, REVOLUTE, PRISMATIC, FLOATING = 0, 1, 2, 3
-
-VEC, MAT, TEN = float64[:], float64[:, :], float64[:, :, :]
-VEC_IN, MAT_IN, TEN_IN = (Array(float64, n, "A", readonly=True) for n in (1, 2, 3))
-IDX, MASK, SUPPORT = (Array(t, n, "A", readonly=True) for t, n in ((int64, 1), (boolean, 2), (boolean, 1)))
 
 
 @dataclass(frozen=True)
@@ -138,6 +134,19 @@ def _inertia_times(I_O, moments, V, out):
     out[3] = m * v[0] - (hy * w[2] - hz * w[1])
     out[4] = m * v[1] - (hz * w[0] - hx * w[2])
     out[5] = m * v[2] - (hx * w[1] - hy * w[0])
+
+
+@numba.njit(MAT(VEC_IN), cache=True)
+def quaternion_rotation(q) -> np.ndarray:
+    """The rotation matrix of the unit quaternion ``q = [w, x, y, z]`` (normalised first, as Drake's
+    floating joint does)."""
+    n = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
+    w, x, y, z = q[0] / n, q[1] / n, q[2] / n, q[3] / n
+    return np.array([
+        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+        [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
+        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+    ])
 
 
 @numba.njit(void(MAT_IN, VEC_IN, float64, MAT), cache=True)
@@ -297,7 +306,7 @@ def evaluate_tree(parent, joint_type, q_start, v_start, R_PF, p_PF, axis, R_MB, 
         M[k, k] += reflected[k]
 
 
-@numba.njit(void(MAT_IN, SUPPORT, MAT_IN, VEC_IN, MAT_IN, MAT), cache=True)
+@numba.njit(void(MAT_IN, BOOL_IN, MAT_IN, VEC_IN, MAT_IN, MAT), cache=True)
 def point_jacobians(S, support, R_WB, p_WB, points_B, J):
     """``J`` (3 k, nv): the translational velocity Jacobians (world) of the ``k`` points
     ``points_B`` (3, k, in the body frame) of a body at ``(R_WB, p_WB)`` whose path to the world
@@ -318,7 +327,7 @@ def point_jacobians(S, support, R_WB, p_WB, points_B, J):
             J[row + 2, j] = s[5] + s[0] * p[1] - s[1] * p[0]
 
 
-@numba.njit(void(MAT_IN, SUPPORT, MAT_IN, VEC_IN, VEC_IN, VEC_IN, VEC_IN, MAT, VEC, VEC), cache=True)
+@numba.njit(void(MAT_IN, BOOL_IN, MAT_IN, VEC_IN, VEC_IN, VEC_IN, VEC_IN, MAT, VEC, VEC), cache=True)
 def frame_jacobian_and_bias(S, support, R_WB, p_WB, V, A_bias, p_BF, J, bias, p):
     """A frame's spatial velocity Jacobian ``J`` (6, nv: ``[angular; linear]`` of its origin, world),
     bias acceleration ``bias`` (6, ``Jdot v``: angular, and the origin's classical acceleration at

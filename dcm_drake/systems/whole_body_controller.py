@@ -18,15 +18,8 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dcm_drake.control.kernels import (
-    all_finite,
-    orientation_rows,
-    posture_rows,
-    stance_foot_rows,
-    swing_foot_rows,
-)
+from dcm_drake.control.kernels import all_finite, posture_rows, task_rows
 from dcm_drake.control.qp import ContactSurface, WholeBodyQp, rpy_to_rotation
-from dcm_drake.control.rigid_body import frame_jacobian_and_bias, point_jacobians
 from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.method.walking_plan import SIDES
 from dcm_drake.robot import RobotInfo, robot_info
@@ -233,26 +226,39 @@ class WholeBodyController(LeafSystem):
         self._q_index, self._q_nominal = q_index, q_nominal
         self._posture_weights = self._joint_posture_weights(plant, info, params, v_to_row)
 
-        self._foot_rows, self._soles, self._corners = [], [], []
+        # The feet, for task_rows: each foot body's tree row and contact points (in its frame,
+        # stacked foot by foot), each sole frame's tree row and pose in its body.
+        corners, soles = [], []
         for side in SIDES:
             foot = info.feet[side]
-            self._foot_rows.append(self._kinematics.body_row(plant.GetBodyByName(foot.body)))
-            self._soles.append(self._frame_on_row(plant.GetFrameByName(foot.sole_frame)))
-            corners = np.asarray(foot.contact_points, dtype=float)
-            if corners.ndim != 2 or corners.shape[1] != 3 or corners.shape[0] < 3:
+            points = np.asarray(foot.contact_points, dtype=float)
+            if points.ndim != 2 or points.shape[1] != 3 or points.shape[0] < 3:
                 raise ValueError(f"robot.feet[{side!r}].contact_points must be (k >= 3, 3), "
-                                 f"got shape {corners.shape}")
-            self._corners.append(np.ascontiguousarray(corners.T))
+                                 f"got shape {points.shape}")
+            corners.append(points.T)
+            soles.append(self._frame_on_row(plant.GetFrameByName(foot.sole_frame)))
+        self._foot_rows = np.array([self._kinematics.body_row(plant.GetBodyByName(info.feet[side].body))
+                                    for side in SIDES], dtype=np.int64)
+        self._corners = np.ascontiguousarray(np.hstack(corners))
+        self._corner_start = np.cumsum([0] + [c.shape[1] for c in corners]).astype(np.int64)
+        self._sole_rows = np.array([row for row, _, _ in soles], dtype=np.int64)
+        self._sole_R_BF = np.array([R_BF for _, R_BF, _ in soles])
+        self._sole_p_BF = np.array([p_BF for _, _, p_BF in soles])
         #: One contact per foot (left, right): its points, friction margin, minimum normal force.
         self.contacts = tuple(
             ContactSurface(len(info.feet[side].contact_points),
                            tuple(plant.GetJointByName(n).velocity_start() for n in info.feet[side].leg_joints),
                            params.friction_coefficient, params.min_normal_force)
             for side in SIDES)
-        # Orientation tasks: the base's body frame, then the upper-body frames (row, R_BF, gains).
+        # Orientation tasks: the base's body frame, then the upper-body frames (tree row, R_BF, gains).
         upper = [self._frame_on_row(plant.GetFrameByName(name)) for name in info.upper_body_frames]
-        self._orientation_frames = [(*self._frame_on_row(pelvis.body_frame())[:2], params.pelvis_kp, params.pelvis_kd)]
-        self._orientation_frames += [(row, R_BF, params.torso_kp, params.torso_kd) for row, R_BF, _ in upper]
+        frames = [self._frame_on_row(pelvis.body_frame())] + upper
+        self._orientation_tree_rows = np.array([row for row, _, _ in frames], dtype=np.int64)
+        self._orientation_R_BF = np.array([R_BF for _, R_BF, _ in frames])
+        self._orientation_gains = np.array([[params.pelvis_kp, params.pelvis_kd]]
+                                           + [[params.torso_kp, params.torso_kd]] * len(upper))
+        self._foot_gains = np.array([params.stance_kd, params.swing_kp, params.swing_kd, params.swing_rot_kp,
+                                     params.swing_rot_kd, params.swing_weight])
         self._mass = plant.CalcTotalMass(self._ctx)
         self._g_vec = np.asarray(plant.gravity_field().gravity_vector(), dtype=float)
 
@@ -284,11 +290,11 @@ class WholeBodyController(LeafSystem):
         self._task_w = np.zeros(n_task)
         self._task_w[0:3] = p.pelvis_weight
         self._task_w[3:self._feet_row0] = p.torso_weight
-        self._sole_J, self._sole_bias, self._sole_p = np.zeros((6, nv)), np.zeros(6), np.zeros(3)
         self._h, self._tau_clipped = np.zeros(nv), np.zeros(nu)
         self._zero3 = np.zeros(3)
         self._rpy_cached, self._R_des = None, None
-        self._swing_yaw = [(None, None)] * len(SIDES)  # per foot: (yaw, its level-sole rotation)
+        # Per foot: its level sole at the yaw of its swing reference (set when it swings).
+        self._level_soles, self._level_yaws = np.tile(np.eye(3), (len(SIDES), 1, 1)), [0.0] * len(SIDES)
         # The floating base's velocities are the pelvis's angular velocity and its origin's
         # velocity, both in world (Drake's quaternion floating joint: the model checks it), so a
         # force at the pelvis origin has the generalised force F on the base's linear rows.
@@ -413,7 +419,6 @@ class WholeBodyController(LeafSystem):
         contact = np.asarray(contact, dtype=bool)
         model = self._kinematics.tree_state(x)
         tree = self._kinematics.tree
-        S, R, V, A_bias, supports = model.S, model.R, model.V, model.A_bias, tree.supports
         v = x[self._nq:]
         M, h = model.M, self._h
         np.multiply(self._damping, v, out=h)
@@ -421,54 +426,28 @@ class WholeBodyController(LeafSystem):
         h[self._base_linear] -= perturbation  # F_hat on the floating base, at the pelvis origin
         com = model.com
 
-        task_J, task_rhs, task_w = self._task_J, self._task_rhs, self._task_w
-        # Base and upper-body orientation (angular rows of their spatial Jacobians).
+        # The orientation, stance and swing rows (kernels.task_rows), at the desired base and upper-body
+        # rotation and, for each swinging foot, its level sole at its reference yaw.
         rpy_key = rpy_ref.tobytes()
         if rpy_key != self._rpy_cached:
             self._R_des, self._rpy_cached = rpy_to_rotation(rpy_ref), rpy_key
-        for k, (row, R_BF, kp, kd) in enumerate(self._orientation_frames):
-            orientation_rows(S, supports[row], R[row], V[row], A_bias[row], R_BF, self._R_des, kp, kd,
-                             task_J[3 * k:3 * k + 3], task_rhs[3 * k:3 * k + 3])
-
-        # Feet: contact point Jacobians, sole Jacobians / bias / pose.
-        Jc, foot_J, foot_rhs = self._Jc, self._foot_J, self._foot_rhs
-        J, bias, p_sole = self._sole_J, self._sole_bias, self._sole_p
-        k = 0
-        for i in range(2):
-            corners, row = self._corners[i], self._foot_rows[i]
-            n = 3 * corners.shape[1]
-            point_jacobians(S, supports[row], R[row], model.p[row], corners, Jc[k:k + n])
-            k += n
-            sole_row, R_BF, p_BF = self._soles[i]
-            frame_jacobian_and_bias(S, supports[sole_row], R[sole_row], model.p[sole_row], V[sole_row],
-                                    A_bias[sole_row], p_BF, J, bias, p_sole)
-            r0 = 6 * i
-            t0_ = self._feet_row0 + r0
-            if contact[i]:
-                stance_foot_rows(J, bias, v, p.stance_kd, foot_J[r0:r0 + 6], foot_rhs[r0:r0 + 6])
-                task_w[t0_:t0_ + 6] = 0.0
-            else:
-                ref = foot_refs[10 * i:10 * i + 10]
-                swing_foot_rows(J, bias, v, p_sole, R[sole_row] @ R_BF, ref, self._level_sole(i, ref[9]),
-                                p.swing_kp, p.swing_kd, p.swing_rot_kp, p.swing_rot_kd, foot_J[r0:r0 + 6],
-                                task_J[t0_:t0_ + 6], task_rhs[t0_:t0_ + 6])
-                task_w[t0_:t0_ + 6] = p.swing_weight
+        for i in range(len(SIDES)):
+            if not contact[i] and foot_refs[10 * i + 9] != self._level_yaws[i]:
+                self._level_yaws[i] = yaw = foot_refs[10 * i + 9]
+                self._level_soles[i] = rpy_to_rotation((0.0, 0.0, yaw))
+        task_rows(model.S, model.R, model.p, model.V, model.A_bias, tree.supports, self._orientation_tree_rows,
+                  self._orientation_R_BF, self._orientation_gains, self._R_des, self._foot_rows, self._corners,
+                  self._corner_start, self._sole_rows, self._sole_R_BF, self._sole_p_BF, contact, foot_refs,
+                  self._level_soles, self._foot_gains, v, self._feet_row0, self._Jc, self._foot_J, self._foot_rhs,
+                  self._task_J, self._task_rhs, self._task_w)
 
         q_joints, v_joints, posture_rhs = self._q_joints, self._v_joints, self._posture_rhs
         posture_rows(x, self._q_index, self._v_joint_index, self._q_nominal, p.posture_kp, p.posture_kd,
                      q_joints, v_joints, posture_rhs)
         F_des = self.desired_contact_force(com, vrp_cmd, perturbation)
         t1 = time.perf_counter()
-        result = self.qp.solve(M, h, Jc, contact, foot_J, foot_rhs,
-                               task_J, task_rhs, task_w, posture_rhs, F_des, q_joints, v_joints)
+        result = self.qp.solve(M, h, self._Jc, contact, self._foot_J, self._foot_rhs, self._task_J,
+                               self._task_rhs, self._task_w, posture_rhs, F_des, q_joints, v_joints)
         if self.timings is not None:
             self.timings.append((t1 - t0, self.qp.t_assembly, self.qp.t_solve))
         return result
-
-    def _level_sole(self, i, yaw):
-        """The level sole rotation of yaw ``yaw`` for foot ``i`` (kept while the yaw stays)."""
-        cached_yaw, R = self._swing_yaw[i]
-        if yaw != cached_yaw:
-            R = rpy_to_rotation((0.0, 0.0, yaw))
-            self._swing_yaw[i] = (yaw, R)
-        return R
