@@ -106,13 +106,15 @@ def test_reduced_problem_is_the_substituted_cost(seed):
     np.testing.assert_allclose(tau_offset, p["M"][act] @ t + p["h"][act], atol=1e-9)
 
     z = rng.standard_normal(nz)
-    forces, vdot, tau = np.zeros(3 * nfs), np.zeros(nv), np.zeros(len(act))
-    assert kernels.recover_solution(z, T_ext, u, o, p["f_index"], A_tau, tau_offset, forces, vdot, tau)
+    forces, vdot, tau, force_sum = np.zeros(3 * nfs), np.zeros(nv), np.zeros(len(act)), np.zeros(3)
+    assert kernels.recover_solution(z, T_ext, u, o, p["f_index"], A_tau, tau_offset, forces, vdot, tau, force_sum)
     np.testing.assert_allclose(vdot, T @ z + t, atol=1e-12)
     np.testing.assert_allclose(tau, A_tau @ z + tau_offset, atol=1e-12)
     np.testing.assert_array_equal(forces[p["f_index"]], z[:nfs])
+    np.testing.assert_array_equal(force_sum, forces.reshape(-1, 3).sum(axis=0))
     z[0] = np.nan
-    assert not kernels.recover_solution(z, T_ext, u, o, p["f_index"], A_tau, tau_offset, forces, vdot, tau)
+    assert not kernels.recover_solution(z, T_ext, u, o, p["f_index"], A_tau, tau_offset, forces, vdot, tau,
+                                        force_sum)
 
 
 def test_torque_and_limit_bounds():

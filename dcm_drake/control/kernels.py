@@ -202,10 +202,11 @@ def torque_and_limit_bounds(tau_offset, tau_limits, tau_start, z_limited, j_limi
         bl[z_limited[k]] = min(limit_lower[k] - drift, upper)
 
 
-@numba.njit(boolean(VEC_IN, MAT_IN, IDX, IDX, IDX, MAT_IN, VEC_IN, VEC, VEC, VEC), cache=True)
-def recover_solution(z, T_ext, u, o, f_index, A_tau, tau_offset, forces, vdot, tau) -> bool:
-    """From the QP's solution ``z``: the contact forces (zero for the swinging feet), ``vdot = T z + t``
-    and the torques ``A_tau z + tau_offset``. False if ``z`` or the torques are not finite."""
+@numba.njit(boolean(VEC_IN, MAT_IN, IDX, IDX, IDX, MAT_IN, VEC_IN, VEC, VEC, VEC, VEC), cache=True)
+def recover_solution(z, T_ext, u, o, f_index, A_tau, tau_offset, forces, vdot, tau, force_sum) -> bool:
+    """From the QP's solution ``z``: the contact forces (zero for the swinging feet) and their sum,
+    ``vdot = T z + t`` and the torques ``A_tau z + tau_offset``. False if ``z`` or the torques are not
+    finite."""
     nfs, nz = f_index.shape[0], z.shape[0]
     for a in range(nz):
         if not np.isfinite(z[a]):
@@ -213,6 +214,10 @@ def recover_solution(z, T_ext, u, o, f_index, A_tau, tau_offset, forces, vdot, t
     forces[:] = 0.0
     for a in range(nfs):
         forces[f_index[a]] = z[a]
+    force_sum[:] = forces[0:3]
+    for point in range(1, forces.shape[0] // 3):
+        for k in range(3):
+            force_sum[k] += forces[3 * point + k]
     for r in range(u.shape[0]):
         value = T_ext[u[r], nz]
         for a in range(nz):

@@ -100,10 +100,7 @@ class QpResult:
     vdot: np.ndarray  # (nv,)
     forces: np.ndarray  # (n_c, 3) world frame (zero rows for swinging feet)
     tau: np.ndarray  # (n_u,) in the order of ``actuated_velocity_indices``
-
-    @property
-    def force_sum(self) -> np.ndarray:
-        return self.forces.sum(axis=0)
+    force_sum: np.ndarray  # (3,) the sum of the forces
 
 
 class _Configuration:
@@ -361,13 +358,13 @@ class WholeBodyQp:
         self.t_solve = time.perf_counter() - t1
         if exitflag < 0 and iterations < 0:  # (setup or update refused the data)
             return self._failed(exitflag)
-        forces, vdot, tau = np.empty(self.nf), np.empty(self.nv), np.empty(self.n_act)
+        forces, vdot, tau, force_sum = np.empty(self.nf), np.empty(self.nv), np.empty(self.n_act), np.empty(3)
         if exitflag <= 0 or not recover_solution(z, c.T_ext, c.u, c.o, c.f_index, c.A_tau, c.tau_offset,
-                                                 forces, vdot, tau):
+                                                 forces, vdot, tau, force_sum):
             # Start this configuration from scratch next time (its active set may be corrupt).
             c.needs_setup = True
             return self._failed(exitflag, iterations)
-        return QpResult(True, exitflag, iterations, vdot, forces.reshape(self.nc, 3), tau)
+        return QpResult(True, exitflag, iterations, vdot, forces.reshape(self.nc, 3), tau, force_sum)
 
     def _solve_with_daqp(self, c: _Configuration):
         """``(z, exitflag, iterations)`` of DAQP on configuration ``c``'s problem (warm-started from
@@ -389,7 +386,7 @@ class WholeBodyQp:
 
     def _failed(self, exitflag: int, iterations: int = 0) -> QpResult:
         return QpResult(False, int(exitflag), int(iterations), np.full(self.nv, np.nan),
-                        np.full((self.nc, 3), np.nan), np.full(self.n_act, np.nan))
+                        np.full((self.nc, 3), np.nan), np.full(self.n_act, np.nan), np.full(3, np.nan))
 
 
 # ---------------------------------------------------------------------------------------------
