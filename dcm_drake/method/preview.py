@@ -24,6 +24,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from dcm_drake.method import kernels
 from dcm_drake.method.interpolation import (
     PhasePolynomials,
     phase_polynomials,
@@ -80,14 +81,21 @@ def backward_iteration(poly: PhasePolynomials, waypoints: np.ndarray, first_phas
     with ``a_phi = alpha0_phi v_wp,phi + beta0_phi v_wp,phi+1``. Returns (n_phi - first_phase, 3).
     ``kinds[phi]`` (an int array): the row of ``poly`` that holds phase phi's weights (default: phi).
     """
-    return np.array(start_dcms(poly, waypoints, first_phase, kinds), dtype=float).reshape(-1, 3)
+    waypoints = np.asarray(waypoints, dtype=float)
+    weights = phase_weight_rows(poly, kinds)
+    return _start_dcms_of(waypoints[first_phase:], weights[first_phase : waypoints.shape[0] - 1])
 
 
 def start_dcms(poly: PhasePolynomials, waypoints: np.ndarray, first_phase: int = 0, kinds=None) -> list:
     """:func:`backward_iteration` as a flat list ``[x, y, z, x, y, z, ...]`` of Python floats."""
-    n_phi = waypoints.shape[0] - 1
-    kind_list = range(first_phase, n_phi) if kinds is None else kinds[first_phase:].tolist()
-    return start_dcms_flat(waypoints[first_phase:].ravel().tolist(), phase_weight_triples(poly, kind_list))
+    return backward_iteration(poly, waypoints, first_phase, kinds).ravel().tolist()
+
+
+def phase_weight_rows(poly: PhasePolynomials, kinds=None) -> np.ndarray:
+    """(n_phi, 3): the weights ``(alpha0, beta0, gamma0)`` of (15) of each phase, phase phi's from row
+    ``kinds[phi]`` of ``poly`` (default: row phi)."""
+    rows = np.stack((poly.alpha0, poly.beta0, poly.gamma0), axis=1)
+    return rows if kinds is None else rows[kinds]
 
 
 def phase_weight_triples(poly: PhasePolynomials, kind_list) -> list:
@@ -97,22 +105,26 @@ def phase_weight_triples(poly: PhasePolynomials, kind_list) -> list:
     return [(alpha0[kind], beta0[kind], gamma0[kind]) for kind in kind_list]
 
 
-def start_dcms_flat(flat: list, weights: list) -> list:
+def start_dcms_flat(flat: list, weights) -> list:
     """:func:`start_dcms` from the waypoints as a flat list ``[x, y, z, x, ...]`` of Python floats,
-    with the :func:`phase_weight_triples` of their phases."""
-    if len(flat) < 6:
+    with the weights of their phases (:func:`phase_weight_triples` or :func:`phase_weight_rows`)."""
+    waypoints = np.asarray(flat, dtype=float).reshape(-1, 3)
+    weights = np.asarray(weights, dtype=float).reshape(-1, 3)
+    n_phi = waypoints.shape[0] - 1
+    if n_phi < 1:
         return []
-    # On Python floats (~0.3 us a phase): numpy calls on 3-vectors would cost more than the maths.
-    x, y, z = flat[-3:]
-    backwards = []
-    for i, (al, be, g) in zip(range(len(flat) - 6, -1, -3), reversed(weights)):  # v_wp,phi: flat[i : i + 3]
-        # (15): xi_0,phi = alpha0 v_phi + beta0 v_phi+1 + gamma0 xi_T,phi, with xi_T,phi = xi_0,phi+1 (18)
-        x = (flat[i] * al + flat[i + 3] * be) + g * x
-        y = (flat[i + 1] * al + flat[i + 4] * be) + g * y
-        z = (flat[i + 2] * al + flat[i + 5] * be) + g * z
-        backwards += z, y, x  # reversed, so that one reverse() puts phases and coordinates in order
-    backwards.reverse()
-    return backwards
+    return _start_dcms_of(waypoints, weights[weights.shape[0] - n_phi :]).ravel().tolist()  # (its phases': the last)
+
+
+def _start_dcms_of(waypoints: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """The (n_wp - 1, 3) phase start DCMs through ``waypoints`` (n_wp, 3), phase phi's weights of
+    (15) in row phi of ``weights``, by the compiled backward iteration (15), (17), (18)."""
+    starts = np.empty((max(waypoints.shape[0] - 1, 0), 3))
+    if weights.shape != starts.shape:  # (the kernel reads what it is given, without bounds checks)
+        raise ValueError(f"{starts.shape[0]} phases need weights of shape {starts.shape}, got {weights.shape}")
+    if starts.shape[0]:
+        kernels.backward_iteration(waypoints, weights, starts)
+    return starts
 
 
 def dcm_start_rows(poly, phase_starts, b, n_rows) -> np.ndarray:
@@ -143,8 +155,8 @@ class PhaseTable(NamedTuple):
             per phase; durations, duration_list: the phase durations; starts: the n_phi + 1 phase
             start times, ending with the duration; polynomials: ``poly.polynomials`` as lists (7,
             rows, coefficients); sigma_end, gamma0: those of ``poly`` as lists; weights: the
-            :func:`phase_weight_triples` of the phases; sigma_end_column: ``poly.sigma_end`` per
-            phase, (n_phi, 1).
+            :func:`phase_weight_rows` of the phases, (n_phi, 3); sigma_end_column: ``poly.sigma_end``
+            per phase, (n_phi, 1).
     """
 
     poly: PhasePolynomials
@@ -156,7 +168,7 @@ class PhaseTable(NamedTuple):
     polynomials: list
     sigma_end: list
     gamma0: list
-    weights: list
+    weights: np.ndarray
     sigma_end_column: np.ndarray
 
     @classmethod
@@ -169,7 +181,7 @@ class PhaseTable(NamedTuple):
         return cls(
             poly, kinds, kind_list, durations, duration_list,
             list(itertools.accumulate(duration_list, initial=0.0)), poly.polynomials.tolist(),
-            poly.sigma_end.tolist(), poly.gamma0.tolist(), phase_weight_triples(poly, kind_list),
+            poly.sigma_end.tolist(), poly.gamma0.tolist(), phase_weight_rows(poly, kinds),
             poly.sigma_end[kinds][:, None],
         )
 
@@ -252,7 +264,7 @@ class DcmTrajectory:
         wp = self._waypoints
         self._v0, self._dv = wp[:-1], wp[1:] - wp[:-1]
         if dcm_phase_start is None:
-            dcm_phase_start = np.array(table.start_dcms(wp.ravel().tolist()), dtype=float).reshape(-1, 3)
+            dcm_phase_start = _start_dcms_of(wp, table.weights)
         self.dcm_phase_start = dcm_phase_start
         self.dcm_phase_end = np.concatenate((dcm_phase_start[1:], wp[-1:]))  # (18), (17)
         # xi(t) = v0 + sigma(t) dv + e^((t-T)/b) c, c = xi_T - v0 - sigma_T dv: the homogeneous part.

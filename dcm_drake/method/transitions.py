@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from dcm_drake.method import kernels
 from dcm_drake.method.interpolation import phase_polynomials
 from dcm_drake.method.preview import (
     boundary_dcm_maps,
     check_waypoints_and_durations,
-    phase_weight_triples,
-    start_dcms_flat,
+    phase_weight_rows,
 )
 
 _I3 = np.eye(3)
@@ -70,27 +70,26 @@ def solve_d2_waypoint(v_wp: np.ndarray, poly, kinds=None) -> tuple[np.ndarray, n
     ``kinds[phi]`` (default: row phi). Returns ``v_wp`` and the phase start DCMs (n_phi, 3) of the
     backward iteration, which the solve runs anyway.
     """
-    kind_list = range(v_wp.shape[0] - 1) if kinds is None else kinds.tolist()
-    flat, starts = solve_d2_flat(v_wp.ravel().tolist(), phase_weight_triples(poly, kind_list))
-    v_wp[1] = flat[3:6]
-    return v_wp, np.array(starts, dtype=float).reshape(-1, 3)
+    return v_wp, solve_d2_rows(v_wp, phase_weight_rows(poly, kinds)[: v_wp.shape[0] - 1])
 
 
-def solve_d2_flat(flat: list, weights: list) -> tuple[list, list]:
+def solve_d2_flat(flat: list, weights) -> tuple[list, list]:
     """:func:`solve_d2_waypoint` on the waypoints as a flat list ``[x, y, z, x, ...]`` of Python
-    floats, set in place, with the :func:`~dcm_drake.method.preview.phase_weight_triples` of their
-    phases; returns the list and the phase start DCMs, flat too."""
-    # B_wp is the identity but for its second block row, so (26) reduces to solving that row, D2:
-    # xi_0,1 = v_wp,1. Waypoint 2 enters only phases 1 and 2, so with xi_0,3 from the backward
-    # iteration of the later phases, (15) for phases 2 and 1 gives
-    #   xi_0,1 = alpha0_1 v_1 + beta0_1 v_2 + gamma0_1 (alpha0_2 v_2 + beta0_2 v_3 + gamma0_2 xi_0,3).
-    (a1, b1, g1), (a2, b2, g2) = weights[:2]
-    later = start_dcms_flat(flat[6:], weights[2:])  # xi_0,3 .. xi_0,n_phi
-    v1, v3 = flat[0:3], flat[6:9]
-    xi_0_3 = later[:3] if later else v3  # (two phases: xi_0,3 is the last waypoint, (17))
-    # Per coordinate, in Python floats: three numbers each, not worth numpy calls.
-    v2 = [((1.0 - a1) * p - g1 * (b2 * q + g2 * xi)) / (b1 + g1 * a2) for p, q, xi in zip(v1, v3, xi_0_3)]
-    xi_0_2 = [a2 * p + b2 * q + g2 * xi for p, q, xi in zip(v2, v3, xi_0_3)]
-    flat[3:6] = v2
-    # xi_0,1 = v_wp,1: D2, now exact up to rounding
-    return flat, v1 + xi_0_2 + later
+    floats, set in place, with the weights of their phases
+    (:func:`~dcm_drake.method.preview.phase_weight_triples` or ``phase_weight_rows``); returns the
+    list and the phase start DCMs, flat too."""
+    v_wp = np.reshape(np.asarray(flat, dtype=float), (-1, 3))
+    starts = solve_d2_rows(v_wp, np.asarray(weights, dtype=float).reshape(-1, 3))
+    flat[3:6] = v_wp[1].tolist()
+    return flat, starts.ravel().tolist()
+
+
+def solve_d2_rows(v_wp: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """Sets ``v_wp[1]`` (a float array (n_wp >= 3, 3)) in place so that D2 holds; returns the phase
+    start DCMs (n_phi, 3). ``weights``: the (n_phi, 3) weights ``(alpha0, beta0, gamma0)`` of (15) of
+    each phase (see :func:`~dcm_drake.method.kernels.solve_d2`, which solves it)."""
+    starts = np.empty((v_wp.shape[0] - 1, 3))
+    if v_wp.shape[0] < 3 or weights.shape != starts.shape:  # (the kernel reads without bounds checks)
+        raise ValueError(f"D2 needs n_wp >= 3 waypoints and (n_wp - 1, 3) weights, got {v_wp.shape}, {weights.shape}")
+    kernels.solve_d2(v_wp, weights, starts)
+    return starts

@@ -25,6 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from dcm_drake.method import kernels
 from dcm_drake.method.interpolation import check_order, phase_polynomials
 from dcm_drake.method.preview import DcmTrajectory, PhaseTable
 from dcm_drake.method.transitions import solve_d2_flat
@@ -80,19 +81,18 @@ class Footstep:
         object.__setattr__(self, "yaw", _check_finite("footstep yaw", self.yaw))
 
     @classmethod
-    def _many_of_floats(cls, poses, flat_positions: list) -> list:
-        """Footsteps from ``(side, x, y, z, yaw)`` tuples the caller has checked (finite floats, valid
-        sides), without the constructor's checks: the planners' fast path (a walk makes a dozen).
-        ``flat_positions``: their ``x, y, z`` one after the other. Their positions are read-only rows
-        of one array, made by one numpy call, not one each."""
-        positions = np.array(flat_positions, dtype=float).reshape(-1, 3)
-        positions.setflags(write=False)  # (its rows inherit the flag)
+    def _many_of_rows(cls, sides, poses: np.ndarray) -> list:
+        """Footsteps of these ``sides`` at the rows ``(x, y, z, yaw)`` of ``poses`` (a float array the
+        caller has checked: finite, valid sides), without the constructor's checks: the planners' fast
+        path (a walk makes a dozen). ``poses`` is flagged read-only; their positions are views of its
+        rows, not an array each."""
+        poses.setflags(write=False)  # (its views inherit the flag)
         steps = []
-        for (side, x, y, z, yaw), position in zip(poses, positions):
+        for side, position, yaw in zip(sides, poses[:, :3], poses[:, 3].tolist()):
             step = object.__new__(cls)
-            # The dataclass is frozen: fill its __dict__ directly; "pose" is the cached_property, known.
+            # The dataclass is frozen: fill its __dict__ directly (``pose`` is computed when read).
             fields = step.__dict__
-            fields["side"], fields["position"], fields["yaw"], fields["pose"] = side, position, yaw, (x, y, z, yaw)
+            fields["side"], fields["position"], fields["yaw"] = side, position, yaw
             steps.append(step)
         return steps
 
@@ -159,22 +159,21 @@ class FootstepLimits:
 
     def check_all(self, steps, stances) -> None:
         """Checks every step against its stance foot; raises on the first one out of reach."""
-        # The fast path, on Python floats; check() explains a failure. (Limits read once: a plan
-        # checks every step, and attribute look-ups in the loop would cost as much as the maths.)
-        forward_range, width_range = (-self.max_backward_m, self.max_forward_m), (self.min_width_m, self.max_width_m)
-        max_turn, max_rise = self.max_turn_rad, self.max_rise_m
-        for index, (step, stance) in enumerate(zip(steps, stances)):
-            (x, y, z, yaw), (sx, sy, sz, syaw) = step.pose, stance.pose
-            c, s = math.cos(syaw), math.sin(syaw)
-            forward, lateral = c * (x - sx) + s * (y - sy), -s * (x - sx) + c * (y - sy)
-            width = lateral if step.side == "left" else -lateral
-            if not (
-                forward_range[0] <= forward <= forward_range[1]
-                and width_range[0] <= width <= width_range[1]
-                and abs(math.remainder(yaw - syaw, math.tau)) <= max_turn
-                and abs(z - sz) <= max_rise
-            ):
-                self.check(step, stance, index)
+        steps, stances = tuple(steps), tuple(stances)
+        steps, stances = steps[: len(stances)], stances[: len(steps)]  # (pairs, as zip makes them)
+        self._check_poses(steps, stances, _pose_rows(steps), _pose_rows(stances))
+
+    def _check_poses(self, steps: tuple, stances: tuple, step_poses: np.ndarray, stance_poses: np.ndarray) -> None:
+        """:meth:`check_all` for the steps' and stances' poses already as rows ``(x, y, z, yaw)``."""
+        # The fast path, compiled; check() explains a failure (and has the last word: it would not
+        # raise for a step only rounding put out of reach, and the search goes on).
+        left = np.array([step.side == "left" for step in steps], dtype=bool)
+        limits = (self.max_forward_m, self.max_backward_m, self.min_width_m, self.max_width_m, self.max_turn_rad,
+                  self.max_rise_m)
+        index = kernels.first_unreachable(step_poses, stance_poses, left, *limits, 0)
+        while index >= 0:
+            self.check(steps[index], stances[index], index)
+            index = kernels.first_unreachable(step_poses, stance_poses, left, *limits, index + 1)
 
     def check(self, step: Footstep, stance: Footstep, index: int) -> None:
         """Raises ValueError naming footstep ``index`` and the limit it breaks."""
@@ -320,7 +319,15 @@ def plan_from_footsteps(
     for index in range(1, len(footsteps)):
         if footsteps[index].side == footsteps[index - 1].side:
             raise ValueError(f"footstep {index}: sides must alternate, two '{footsteps[index].side}' steps in a row")
-    return _plan(footsteps, initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits, b)
+    first = footsteps[0].side
+    initial_feet = {"left": initial_left, "right": initial_right}
+    poses = _pose_rows((initial_feet[first], initial_feet[_other(first)], *footsteps))
+    return _plan(footsteps, initial_left, initial_right, poses, timing, dz_vrp, order, ss_vrp_travel, limits, b)
+
+
+def _pose_rows(feet) -> np.ndarray:
+    """(n, 4): the :attr:`Footstep.pose` ``(x, y, z, yaw)`` of each foot of ``feet`` (a sequence)."""
+    return np.array([foot.pose for foot in feet], dtype=float).reshape(-1, 4)
 
 
 def _checked_parameters(timing, dz_vrp, ss_vrp_travel, gravity) -> tuple:
@@ -332,26 +339,30 @@ def _checked_parameters(timing, dz_vrp, ss_vrp_travel, gravity) -> tuple:
     return timing, dz_vrp, ss_vrp_travel, math.sqrt(dz_vrp / _check_positive("gravity", gravity))
 
 
-def _plan(footsteps: tuple, initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits, b):
+def _plan(footsteps: tuple, initial_left, initial_right, poses, timing, dz_vrp, order, ss_vrp_travel, limits, b):
     """:func:`plan_from_footsteps` for checked parameters and a tuple of footsteps of alternating
-    sides (what plan_walk makes), from the initial feet of their sides."""
+    sides (what plan_walk makes), from the initial feet of their sides. ``poses``: the feet's rows
+    ``(x, y, z, yaw)``, as :func:`~dcm_drake.method.kernels.walk_poses` orders them (the initial
+    foot on the side of the first swing, the other, then the footsteps)."""
     initial_feet = {"left": initial_left, "right": initial_right}
     stances = _stances(footsteps, initial_feet)
     if limits is not None:
-        limits.check_all(footsteps, stances)
+        limits._check_poses(footsteps, stances, poses[2:], poses[1:-1])  # (the stance of each: the row before)
 
     final_feet = dict(initial_feet)
     final_feet.update({step.side: step for step in footsteps[-2:]})
-    flat = _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel)
     # Every input was checked above or when its Footstep / GaitTiming was made: skip re-checking.
     # The walk has four distinct phase durations, so its polynomials are computed for those only,
-    # and its PhaseTable is kept for the timing. D2 and the backward iteration run on Python floats.
+    # and its PhaseTable is kept for the timing. The waypoints, D2 and the backward iteration are
+    # compiled, written into one array (the waypoints, then the phase start DCMs).
     kind_durations = (0.5 * timing.initial_transfer_s, timing.single_support_s, timing.double_support_s,
                       timing.final_transfer_s)
     table, doubles = _walk_timing(check_order(order), kind_durations, b, len(footsteps))
-    flat, starts = solve_d2_flat(flat, table.weights)
-    solved = np.array(flat + starts, dtype=float).reshape(-1, 3)  # (one conversion: two views of it)
-    waypoints, dcm_phase_start = solved[: len(flat) // 3], solved[len(flat) // 3 :]
+    n_wp = 2 * len(footsteps) + 3
+    solved = np.empty((2 * n_wp - 1, 3))
+    waypoints, dcm_phase_start = solved[:n_wp], solved[n_wp:]
+    kernels.walk_vrp_waypoints(poses, dz_vrp, 0.5 * ss_vrp_travel, waypoints)
+    kernels.solve_d2(waypoints, table.weights, dcm_phase_start)
     trajectory = DcmTrajectory.from_table(waypoints, table, dcm_phase_start)
     schedule = _contact_schedule(table.starts, footsteps, stances, initial_feet, doubles)
     return WalkingPlan(trajectory, footsteps, initial_feet, final_feet, schedule, timing, dz_vrp)
@@ -367,7 +378,7 @@ def _walk_timing(order: int, kind_durations: tuple, b: float, n_steps: int) -> t
     poly = phase_polynomials(order, kind_table, b)
     kinds = _phase_kinds(n_steps)
     table = PhaseTable.of(poly, kind_table[kinds], kinds)
-    for array in (*poly[:5], table.kinds, table.durations, table.sigma_end_column):
+    for array in (*poly[:5], table.kinds, table.durations, table.weights, table.sigma_end_column):
         array.setflags(write=False)
     return table, _double_supports(table.starts, n_steps)
 
@@ -383,29 +394,6 @@ def _phase_kinds(n_steps: int) -> np.ndarray:
     # init-a, init-b, then single and double support of each step, but the final transfer replaces
     # the last double support.
     return np.array([0, 0, *[1, 2] * (n_steps - 1), 1, 3], dtype=np.intp)
-
-
-def _standing_vrp(left: Footstep, right: Footstep, dz_vrp: float) -> list:
-    """``dz_vrp`` above the middle of the two feet: where the VRP rests when standing."""
-    (lx, ly, lz, _), (rx, ry, rz, _) = left.pose, right.pose
-    return [0.5 * (lx + rx), 0.5 * (ly + ry), 0.5 * (lz + rz) + dz_vrp]
-
-
-def _vrp_waypoints(initial_feet, stances, final_feet, dz_vrp, ss_vrp_travel) -> list:
-    """The 2 n + 3 waypoints ``v_ini, w2, F_1, F_1', ..., F_n, F_n', v_end`` as a flat list
-    ``[x, y, z, x, ...]``; ``w2`` is left 0 for D2.
-
-    Built in Python floats (a few per footstep), converted once the plan is solved: for a few dozen
-    numbers that is cheaper than numpy calls on tiny arrays.
-    """
-    flat = _standing_vrp(initial_feet["left"], initial_feet["right"], dz_vrp) + [0.0, 0.0, 0.0]
-    half_travel = 0.5 * ss_vrp_travel
-    for stance in stances:
-        x, y, z, yaw = stance.pose
-        dx, dy, z = half_travel * math.cos(yaw), half_travel * math.sin(yaw), z + dz_vrp
-        flat += (x - dx, y - dy, z, x + dx, y + dy, z)  # F_k, F_k': along the stance foot
-    flat += _standing_vrp(final_feet["left"], final_feet["right"], dz_vrp)
-    return flat
 
 
 def _contact_schedule(phase_starts, footsteps, stances, initial_feet, doubles=None) -> tuple[ContactPhase, ...]:
@@ -482,28 +470,34 @@ def plan_walk(
         first_swing = "left" if sideways > 0.0 else "right"
     side = _check_side(first_swing)
 
-    # On Python floats: for a dozen footsteps, cheaper than numpy calls on 3-vectors. Each foot
-    # lands at the frame's position + Rz(yaw) [0, +-half_width, 0].
     x, y, z = _check_position("start_position", start_position)
-    yaw = start_yaw
-    c, s = math.cos(yaw), math.sin(yaw)
-    poses = [("left", x - s * half_width, y + c * half_width, z, yaw),
-             ("right", x + s * half_width, y - c * half_width, z, yaw)]
-    for k in range(n_steps):
-        if not (close_feet and k == n_steps - 1):
-            yaw += turn_per_step
-            c, s = math.cos(yaw), math.sin(yaw)  # + Rz(yaw) [step_length, lateral_step, step_height]
-            x, y, z = x + (c * step_length - s * lateral_step), y + (s * step_length + c * lateral_step), z + step_height
-        offset = half_width if side == "left" else -half_width
-        poses.append((side, x - s * offset, y + c * offset, z, yaw))
-        side = "right" if side == "left" else "left"
-    flat_positions = [value for pose in poses for value in pose[1:4]]
-    if not _all_finite(poses):
-        raise ValueError(f"the walk's footsteps are not finite (a step or turn too large): {poses}")
-    initial_left, initial_right, *footsteps = Footstep._many_of_floats(poses, flat_positions)
+    # The feet placed by a compiled loop (see walk_poses), in rows: the initial foot on the side of
+    # the first swing, the other, then the footsteps.
+    poses = np.empty((n_steps + 2, 4))
+    if not kernels.walk_poses(x, y, z, start_yaw, half_width, step_length, lateral_step, step_height, turn_per_step,
+                              side == "left", bool(close_feet), poses):
+        _raise_not_finite(poses, side)
+    sides = [side, _other(side)] * (n_steps // 2 + 2)  # (of the rows: alternating)
+    first_initial, other_initial, *footsteps = Footstep._many_of_rows(sides[: n_steps + 2], poses)
     # (The footsteps alternate and start from the initial feet by construction: not checked again.)
+    initial_left, initial_right = (first_initial, other_initial) if side == "left" else (other_initial, first_initial)
     timing, dz_vrp, ss_vrp_travel, b = _checked_parameters(timing, dz_vrp, ss_vrp_travel, GRAVITY)
-    return _plan(tuple(footsteps), initial_left, initial_right, timing, dz_vrp, order, ss_vrp_travel, limits, b)
+    return _plan(tuple(footsteps), initial_left, initial_right, poses, timing, dz_vrp, order, ss_vrp_travel, limits, b)
+
+
+def _raise_not_finite(poses: np.ndarray, first_swing: str):
+    """The error of a walk whose feet (rows of ``poses``, as :func:`plan_walk` has them) are not
+    all finite: a step or turn too large."""
+    rows = poses.tolist()
+    if not all(math.isfinite(yaw) for *_, yaw in rows):
+        # The turns overflowed: what math.cos says of an infinite heading (as it did when the feet
+        # were placed on Python floats).
+        raise ValueError("math domain error")
+    if first_swing == "right":
+        rows[0], rows[1] = rows[1], rows[0]
+    sides = ["left", "right"] + [first_swing, _other(first_swing)] * len(rows)
+    poses = [(side, *row) for side, row in zip(sides, rows)]
+    raise ValueError(f"the walk's footsteps are not finite (a step or turn too large): {poses}")
 
 
 def _check_position(name: str, position) -> tuple[float, float, float]:
@@ -513,15 +507,6 @@ def _check_position(name: str, position) -> tuple[float, float, float]:
     else:
         values = np.asarray(position, dtype=float).reshape(3).tolist()
     return tuple(_check_finite(name, value) for value in values)
-
-
-def _all_finite(poses) -> bool:
-    """Whether every number of the ``(side, x, y, z, yaw)`` poses is finite."""
-    # A sum is finite only if every term is (inf and nan absorb, inf - inf is nan): one pass on
-    # floats decides the common case; a sum that overflowed (though every term is finite) is checked term by term.
-    if math.isfinite(sum([x + y + z + yaw for _, x, y, z, yaw in poses])):
-        return True
-    return all(math.isfinite(value) for pose in poses for value in pose[1:])
 
 
 def retimed(plan: WalkingPlan, durations) -> WalkingPlan:

@@ -1,0 +1,174 @@
+"""Compiled (numba) kernels of the walk planner's loops: the footsteps of a walk, the reach check,
+the VRP waypoints, D2 and the backward iteration (15)-(18). Pure numpy + numba, no Drake.
+
+Why compiled: each is a loop over a dozen footsteps or two dozen phases of a few scalar operations.
+On Python floats such a loop costs microseconds (most of ``plan_walk``'s 60 us were these loops and
+the lists of floats they built and converted); compiled, it costs nanoseconds and writes straight
+into the arrays the plan keeps.
+
+Each kernel is, bit for bit, the Python float arithmetic it replaced: the same operations in the
+same order (numba fuses no multiply-adds without ``fastmath``), ``cos`` and ``sin`` from the same
+libm, and :func:`remainder` exact like ``math.remainder``. The compiled code is cached like
+:mod:`dcm_drake.control.kernels`' (compiled by the first import, loaded by later ones).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numba.types import Array, boolean, float64, int64, void
+
+from dcm_drake.resources import cache_dir
+
+if not numba.config.CACHE_DIR:  # (read by each cached function as it is declared below)
+    numba.config.CACHE_DIR = str(cache_dir() / "numba")
+
+# Any layout; what a kernel only reads may be read-only, what it writes may not.
+VEC, MAT = float64[:], float64[:, :]
+VEC_IN, MAT_IN = Array(float64, 1, "A", readonly=True), Array(float64, 2, "A", readonly=True)
+BOOL_IN = Array(boolean, 1, "A", readonly=True)
+
+
+@numba.njit(boolean(MAT_IN), cache=True)
+def _all_finite(values) -> bool:
+    """Whether every entry of ``values`` is finite."""
+    for row in range(values.shape[0]):
+        for column in range(values.shape[1]):
+            if not math.isfinite(values[row, column]):
+                return False
+    return True
+
+
+@numba.njit(boolean(float64, float64, float64, float64, float64, float64, float64, float64, float64, boolean,
+                    boolean, MAT), cache=True)
+def walk_poses(x, y, z, yaw, half_width, step_length, lateral_step, step_height, turn_per_step, first_left,
+               close_feet, poses) -> bool:
+    """The ``(x, y, z, yaw)`` rows of a walk's feet (see :func:`~dcm_drake.method.walking_plan.plan_walk`)
+    into ``poses`` (n_steps + 2, 4): the initial foot on the side of the first swing, the other
+    initial foot, then the footsteps. Returns whether every number is finite.
+
+    A walking frame starts at ``(x, y, z)``, ``yaw`` between the feet and, at each step, turns by
+    ``turn_per_step`` and moves by ``Rz(yaw) [step_length, lateral_step, step_height]``; the swing
+    foot lands at the frame's position + ``Rz(yaw) [0, +-half_width, 0]`` (+ on the left), but with
+    ``close_feet`` the last one lands beside the other foot (the frame does not move)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    offset = half_width if first_left else -half_width  # (the first swing's side)
+    poses[0, 0], poses[0, 1], poses[0, 2], poses[0, 3] = x - s * offset, y + c * offset, z, yaw
+    poses[1, 0], poses[1, 1], poses[1, 2], poses[1, 3] = x + s * offset, y - c * offset, z, yaw
+    n_steps = poses.shape[0] - 2
+    for k in range(n_steps):
+        if not (close_feet and k == n_steps - 1):
+            yaw += turn_per_step
+            c, s = math.cos(yaw), math.sin(yaw)
+            x, y = x + (c * step_length - s * lateral_step), y + (s * step_length + c * lateral_step)
+            z += step_height
+        row = poses[k + 2]
+        row[0], row[1], row[2], row[3] = x - s * offset, y + c * offset, z, yaw
+        offset = -offset
+    return _all_finite(poses)
+
+
+@numba.njit(float64(float64, float64), cache=True)
+def remainder(x, p):
+    """``math.remainder(x, p)`` for a finite ``p > 0`` (numba has none): ``x - n p`` with ``n`` the
+    integer nearest ``x / p``, exact (as glibc computes it: each step below is exact)."""
+    x, negative = np.fmod(x, p + p), math.copysign(1.0, x) < 0.0  # |x| < 2 p (exact)
+    x = abs(x)
+    half = 0.5 * p
+    if x > half:
+        x -= p
+        if x >= half:
+            x -= p
+    return -x if negative else x
+
+
+@numba.njit(int64(MAT_IN, MAT_IN, BOOL_IN, float64, float64, float64, float64, float64, float64, int64), cache=True)
+def first_unreachable(steps, stances, left, max_forward, max_backward, min_width, max_width, max_turn, max_rise,
+                      start) -> int:
+    """The first index ``>= start`` of a step (a row ``(x, y, z, yaw)`` of ``steps``) out of reach
+    from its stance foot (the same row of ``stances``), -1 if none: the limits of
+    :class:`~dcm_drake.method.walking_plan.FootstepLimits` in the stance sole's frame (``left``: the
+    step is a left foot, so its width is towards +y)."""
+    for index in range(start, steps.shape[0]):
+        x, y, z, yaw = steps[index, 0], steps[index, 1], steps[index, 2], steps[index, 3]
+        sx, sy, sz, syaw = stances[index, 0], stances[index, 1], stances[index, 2], stances[index, 3]
+        c, s = math.cos(syaw), math.sin(syaw)
+        forward, lateral = c * (x - sx) + s * (y - sy), -s * (x - sx) + c * (y - sy)
+        width = lateral if left[index] else -lateral
+        if not (
+            -max_backward <= forward <= max_forward
+            and min_width <= width <= max_width
+            and abs(remainder(yaw - syaw, math.tau)) <= max_turn
+            and abs(z - sz) <= max_rise
+        ):
+            return index
+    return -1
+
+
+@numba.njit(void(VEC_IN, VEC_IN, float64, VEC), cache=True)
+def _standing_vrp(a, b, dz_vrp, vrp):
+    """``dz_vrp`` above the middle of two feet (rows ``(x, y, z, yaw)``): where the VRP rests when standing."""
+    vrp[0], vrp[1], vrp[2] = 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2]) + dz_vrp
+
+
+@numba.njit(void(MAT_IN, float64, float64, MAT), cache=True)
+def walk_vrp_waypoints(poses, dz_vrp, half_travel, waypoints):
+    """A walk's 2 n + 3 VRP waypoints ``v_ini, w2, F_1, F_1', ..., F_n, F_n', v_end`` into
+    ``waypoints`` (``w2`` 0, for D2), from the feet's ``poses`` (n + 2, 4), ordered as by
+    :func:`walk_poses`: the two initial feet, then the n footsteps of alternating sides.
+
+    ``v_ini`` / ``v_end``: ``dz_vrp`` above the middle of the initial feet / of the last two rows
+    (the final feet). ``F_k``, ``F_k'``: ``dz_vrp`` above stance foot k (row k: the other initial
+    foot, then each footstep but the last), ``half_travel`` behind and ahead along it."""
+    n = poses.shape[0] - 2
+    _standing_vrp(poses[0], poses[1], dz_vrp, waypoints[0])
+    waypoints[1, 0], waypoints[1, 1], waypoints[1, 2] = 0.0, 0.0, 0.0
+    _standing_vrp(poses[n], poses[n + 1], dz_vrp, waypoints[2 * n + 2])
+    for k in range(1, n + 1):
+        x, y, yaw = poses[k, 0], poses[k, 1], poses[k, 3]
+        dx, dy, z = half_travel * math.cos(yaw), half_travel * math.sin(yaw), poses[k, 2] + dz_vrp
+        first, second = waypoints[2 * k], waypoints[2 * k + 1]
+        first[0], first[1], first[2] = x - dx, y - dy, z
+        second[0], second[1], second[2] = x + dx, y + dy, z
+
+
+@numba.njit(void(MAT_IN, MAT_IN, MAT), cache=True)
+def backward_iteration(waypoints, weights, starts):
+    """The phase start DCMs of phases through ``waypoints`` (n_wp, 3) into ``starts`` (n_wp - 1, 3),
+    phase phi's weights of (15) ``(alpha0, beta0, gamma0)`` in row phi of ``weights``.
+
+    Terminal constraint (17) ``xi_T,n_phi = v_n_wp``; backward iteration (18) ``xi_T,phi =
+    xi_0,phi+1``; (15) ``xi_0,phi = alpha0 v_phi + beta0 v_phi+1 + gamma0 xi_T,phi``."""
+    last = waypoints.shape[0] - 1
+    x, y, z = waypoints[last, 0], waypoints[last, 1], waypoints[last, 2]
+    for phi in range(last - 1, -1, -1):
+        al, be, g = weights[phi, 0], weights[phi, 1], weights[phi, 2]
+        x = (waypoints[phi, 0] * al + waypoints[phi + 1, 0] * be) + g * x
+        y = (waypoints[phi, 1] * al + waypoints[phi + 1, 1] * be) + g * y
+        z = (waypoints[phi, 2] * al + waypoints[phi + 1, 2] * be) + g * z
+        starts[phi, 0], starts[phi, 1], starts[phi, 2] = x, y, z
+
+
+@numba.njit(void(MAT, MAT_IN, MAT), cache=True)
+def solve_d2(waypoints, weights, starts):
+    """Sets ``waypoints[1]`` (n_wp >= 3) so that D2 holds, the DCM starting at rest on
+    ``waypoints[0]``, and the phase start DCMs into ``starts`` (n_wp - 1, 3); ``weights`` as for
+    :func:`backward_iteration`.
+
+    ``B_wp`` of (25) is the identity but for its second block row, so (26) reduces to that row, D2:
+    ``xi_0,1 = v_1``. Waypoint 2 enters phases 1 and 2 only, so with ``xi_0,3`` from the backward
+    iteration of the later phases, (15) for phases 2 and 1 gives
+    ``xi_0,1 = alpha0_1 v_1 + beta0_1 v_2 + gamma0_1 (alpha0_2 v_2 + beta0_2 v_3 + gamma0_2 xi_0,3)``."""
+    a1, b1, g1 = weights[0, 0], weights[0, 1], weights[0, 2]
+    a2, b2, g2 = weights[1, 0], weights[1, 1], weights[1, 2]
+    backward_iteration(waypoints[2:], weights[2:], starts[2:])
+    # (two phases: xi_0,3 is the last waypoint, (17))
+    xi_0_3 = starts[2] if starts.shape[0] > 2 else waypoints[2]
+    for i in range(3):
+        p, q, xi = waypoints[0, i], waypoints[2, i], xi_0_3[i]
+        v2 = ((1.0 - a1) * p - g1 * (b2 * q + g2 * xi)) / (b1 + g1 * a2)
+        waypoints[1, i] = v2
+        starts[1, i] = a2 * v2 + b2 * q + g2 * xi
+        starts[0, i] = p  # xi_0,1 = v_wp,1: D2, exact up to rounding
