@@ -151,6 +151,22 @@ def backward_iteration(waypoints, weights, starts):
         starts[phi, 0], starts[phi, 1], starts[phi, 2] = x, y, z
 
 
+@numba.njit(void(MAT_IN, MAT_IN, MAT_IN, float64[:, :, :]), cache=True)
+def phase_coefficients(waypoints, starts, sigma_end, out):
+    """Each phase's constants of the DCM (10) into ``out`` (3, n_phi, 3), from the ``waypoints``
+    (n_phi + 1, 3), the phase start DCMs ``starts`` (n_phi, 3) and ``sigma_end`` (n_phi, 1): the
+    waypoint steps ``dv = v_phi+1 - v_phi``, the end DCMs ``xi_T,phi = xi_0,phi+1`` (18) (the last
+    waypoint for the last phase (17)) and the homogeneous parts ``c = xi_T - v_phi - sigma(T) dv``
+    of ``xi(t) = v_phi + sigma(t) dv + e^((t-T)/b) c``."""
+    n_phi = starts.shape[0]
+    for phi in range(n_phi):
+        ends = starts[phi + 1] if phi + 1 < n_phi else waypoints[n_phi]
+        for i in range(3):
+            v0, end = waypoints[phi, i], ends[i]
+            dv = waypoints[phi + 1, i] - v0
+            out[0, phi, i], out[1, phi, i], out[2, phi, i] = dv, end, (end - v0) - sigma_end[phi, 0] * dv
+
+
 @numba.njit(void(MAT, MAT_IN, MAT), cache=True)
 def solve_d2(waypoints, weights, starts):
     """Sets ``waypoints[1]`` (n_wp >= 3) so that D2 holds, the DCM starting at rest on

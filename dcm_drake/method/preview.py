@@ -262,15 +262,16 @@ class DcmTrajectory:
         ``table.poly`` and phase phi reads row ``self._kind[phi]``.
         """
         wp = self._waypoints
-        self._v0, self._dv = wp[:-1], wp[1:] - wp[:-1]
         if dcm_phase_start is None:
             dcm_phase_start = _start_dcms_of(wp, table.weights)
-        self.dcm_phase_start = dcm_phase_start
-        self.dcm_phase_end = np.concatenate((dcm_phase_start[1:], wp[-1:]))  # (18), (17)
-        # xi(t) = v0 + sigma(t) dv + e^((t-T)/b) c, c = xi_T - v0 - sigma_T dv: the homogeneous part.
-        self._c = self.dcm_phase_end - self._v0 - table.sigma_end_column * self._dv
-        for array in (self.dcm_phase_start, self.dcm_phase_end, self._c):
+        # xi(t) = v0 + sigma(t) dv + e^((t-T)/b) c, c = xi_T - v0 - sigma_T dv: the homogeneous part;
+        # dv, xi_T (18), (17) and c computed by one compiled loop, into one array.
+        coefficients = np.empty((3, self.n_phases, 3))
+        kernels.phase_coefficients(wp, dcm_phase_start, table.sigma_end_column, coefficients)
+        for array in (dcm_phase_start, coefficients):
             array.setflags(write=False)
+        self.dcm_phase_start, self._v0 = dcm_phase_start, wp[:-1]
+        self._dv, self.dcm_phase_end, self._c = coefficients  # (views of its rows, read-only)
 
     def _weights(self, phi, t, sigma_t=None) -> tuple[float, float, float]:
         """``(alpha, beta, gamma)`` of (10) for phase ``phi`` at local time ``t`` (``sigma_t``:

@@ -161,13 +161,14 @@ class FootstepLimits:
         """Checks every step against its stance foot; raises on the first one out of reach."""
         steps, stances = tuple(steps), tuple(stances)
         steps, stances = steps[: len(stances)], stances[: len(steps)]  # (pairs, as zip makes them)
-        self._check_poses(steps, stances, _pose_rows(steps), _pose_rows(stances))
+        left = np.array([step.side == "left" for step in steps], dtype=bool)
+        self._check_poses(steps, stances, _pose_rows(steps), _pose_rows(stances), left)
 
-    def _check_poses(self, steps: tuple, stances: tuple, step_poses: np.ndarray, stance_poses: np.ndarray) -> None:
-        """:meth:`check_all` for the steps' and stances' poses already as rows ``(x, y, z, yaw)``."""
+    def _check_poses(self, steps: tuple, stances: tuple, step_poses, stance_poses, left) -> None:
+        """:meth:`check_all` for the steps' and stances' poses already as rows ``(x, y, z, yaw)``;
+        ``left[k]``: whether step k is a left foot."""
         # The fast path, compiled; check() explains a failure (and has the last word: it would not
         # raise for a step only rounding put out of reach, and the search goes on).
-        left = np.array([step.side == "left" for step in steps], dtype=bool)
         limits = (self.max_forward_m, self.max_backward_m, self.min_width_m, self.max_width_m, self.max_turn_rad,
                   self.max_rise_m)
         index = kernels.first_unreachable(step_poses, stance_poses, left, *limits, 0)
@@ -347,7 +348,8 @@ def _plan(footsteps: tuple, initial_left, initial_right, poses, timing, dz_vrp, 
     initial_feet = {"left": initial_left, "right": initial_right}
     stances = _stances(footsteps, initial_feet)
     if limits is not None:
-        limits._check_poses(footsteps, stances, poses[2:], poses[1:-1])  # (the stance of each: the row before)
+        # (The stance of each footstep: the row before; sides alternate.)
+        limits._check_poses(footsteps, stances, poses[2:], poses[1:-1], _left_steps(len(footsteps), footsteps[0].side))
 
     final_feet = dict(initial_feet)
     final_feet.update({step.side: step for step in footsteps[-2:]})
@@ -383,6 +385,15 @@ def _walk_timing(order: int, kind_durations: tuple, b: float, n_steps: int) -> t
     return table, _double_supports(table.starts, n_steps)
 
 
+@functools.lru_cache(maxsize=64)
+def _left_steps(n_steps: int, first: str) -> np.ndarray:
+    """Which footsteps of an ``n_steps`` walk whose sides alternate from ``first`` are left feet
+    (read-only, kept: a function of its arguments)."""
+    left = np.arange(n_steps) % 2 == (0 if first == "left" else 1)
+    left.setflags(write=False)
+    return left
+
+
 def _stances(footsteps, initial_feet) -> tuple:
     """The stance foot of each footstep's swing: sides alternate, so that of step k is step k-1
     (the first: the other initial foot)."""
@@ -405,12 +416,13 @@ def _contact_schedule(phase_starts, footsteps, stances, initial_feet, doubles=No
     """
     t = phase_starts
     doubles = _double_supports(t, len(footsteps)) if doubles is None else doubles
-    schedule = [doubles[0]]
-    swing_from = dict(initial_feet)
-    for i, step, stance, double in zip(range(2, len(t), 2), footsteps, stances, doubles[1:]):  # i: single support k
+    singles, swing_from, new = [], dict(initial_feet), tuple.__new__  # (new: see _phase)
+    for i, step, stance in zip(range(2, len(t), 2), footsteps, stances):  # i: single support k
         side = step.side
-        schedule += _phase((t[i], t[i + 1], stance.side, side, swing_from[side], step)), double
+        singles.append(new(ContactPhase, (t[i], t[i + 1], stance.side, side, swing_from[side], step)))
         swing_from[side] = step
+    schedule = [*doubles, *singles]
+    schedule[::2], schedule[1::2] = doubles, singles  # (interleaved)
     return tuple(schedule)
 
 
@@ -459,11 +471,10 @@ def plan_walk(
     """
     if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
         raise ValueError(f"n_steps must be an integer >= 1, got {n_steps!r}")
-    step_length = _check_finite("step_length", step_length)
-    lateral_step = _check_finite("lateral_step", lateral_step)
-    step_height = _check_finite("step_height", step_height)
-    turn_per_step = _check_finite("turn_per_step", turn_per_step)
-    start_yaw = _check_finite("start_yaw", start_yaw)
+    step_length, lateral_step, step_height, turn_per_step, start_yaw, step_width = _check_finite_all(
+        ("step_length", "lateral_step", "step_height", "turn_per_step", "start_yaw", "step_width"),
+        (step_length, lateral_step, step_height, turn_per_step, start_yaw, step_width),
+    )
     half_width = 0.5 * _check_positive("step_width", step_width)
     if first_swing is None:
         sideways = lateral_step if lateral_step != 0.0 else turn_per_step
@@ -506,7 +517,20 @@ def _check_position(name: str, position) -> tuple[float, float, float]:
         values = position
     else:
         values = np.asarray(position, dtype=float).reshape(3).tolist()
-    return tuple(_check_finite(name, value) for value in values)
+    return _check_finite_all((name,) * 3, values)
+
+
+def _check_finite_all(names: tuple, values) -> tuple:
+    """:func:`_check_finite` of each value (named by ``names``), in order, as a tuple of floats."""
+    # The common case in one pass: a finite sum has finite terms (a sum that overflowed, or values
+    # that are not numbers, are checked one by one, which raises for the first bad one).
+    try:
+        floats = tuple(map(float, values))
+        if math.isfinite(sum(floats)):
+            return floats
+    except (TypeError, ValueError):
+        pass
+    return tuple(_check_finite(name, value) for name, value in zip(names, values))
 
 
 def retimed(plan: WalkingPlan, durations) -> WalkingPlan:
