@@ -18,7 +18,7 @@ import math
 
 import numba
 import numpy as np
-from numba.types import Array, boolean, float64, int64, void
+from numba.types import Array, boolean, float64, int64, intp, void
 
 from dcm_drake.resources import cache_dir
 
@@ -28,7 +28,7 @@ if not numba.config.CACHE_DIR:  # (read by each cached function as it is declare
 # Any layout; what a kernel only reads may be read-only, what it writes may not.
 VEC, MAT = float64[:], float64[:, :]
 VEC_IN, MAT_IN = Array(float64, 1, "A", readonly=True), Array(float64, 2, "A", readonly=True)
-BOOL_IN = Array(boolean, 1, "A", readonly=True)
+BOOL_IN, IDX_IN = Array(boolean, 1, "A", readonly=True), Array(intp, 1, "A", readonly=True)
 
 
 @numba.njit(boolean(MAT_IN), cache=True)
@@ -165,6 +165,33 @@ def phase_coefficients(waypoints, starts, sigma_end, out):
             v0, end = waypoints[phi, i], ends[i]
             dv = waypoints[phi + 1, i] - v0
             out[0, phi, i], out[1, phi, i], out[2, phi, i] = dv, end, (end - v0) - sigma_end[phi, 0] * dv
+
+
+@numba.njit(float64(VEC_IN, float64), cache=True)
+def polyval(coeffs, t) -> float:
+    """:func:`~dcm_drake.method.interpolation.polyval` of one polynomial at one time, by Horner."""
+    result = 0.0 * t
+    for k in range(coeffs.shape[0] - 1, -1, -1):
+        result = result * t + coeffs[k]
+    return result
+
+
+@numba.njit(void(VEC_IN, MAT_IN, MAT_IN, MAT_IN, MAT_IN, VEC_IN, IDX_IN, VEC_IN, MAT), cache=True)
+def com_phase_constants(com0, v0, dv, c, rho, decay, kinds, durations, K):
+    """The CoM solution's constants ``K`` (n_phi + 1, 3) propagated from ``com0`` through the phases
+    (see :meth:`~dcm_drake.method.preview.DcmTrajectory._com_phase_constants`): in phase phi,
+    ``x(t) = v0 + rho(t) dv + (c/2) e^((t-T)/b) + K e^(-t/b)``, ``K`` matching its start CoM (the
+    last row: the CoM at the end). Phase phi's ``rho`` coefficients and ``e^(-T/b)`` are in row
+    ``kinds[phi]`` of ``rho`` and ``decay``."""
+    x_start = com0.copy()  # the phase's start CoM
+    for phi in range(kinds.shape[0]):
+        kind = kinds[phi]
+        rho0, rho_end, g = rho[kind, 0], polyval(rho[kind], durations[phi]), decay[kind]
+        for i in range(3):
+            half_c = 0.5 * c[phi, i]
+            K[phi, i] = x_start[i] - v0[phi, i] - rho0 * dv[phi, i] - half_c * g
+            x_start[i] = v0[phi, i] + rho_end * dv[phi, i] + half_c + K[phi, i] * g
+    K[kinds.shape[0]] = x_start
 
 
 @numba.njit(void(MAT, MAT_IN, MAT), cache=True)

@@ -176,7 +176,7 @@ class PhaseTable(NamedTuple):
         """The table of phases with these (valid) ``durations``, phase phi in row ``kinds[phi]`` of
         ``poly`` (default: row phi)."""
         durations = np.asarray(durations, dtype=float)
-        kinds = np.arange(durations.size) if kinds is None else kinds
+        kinds = np.arange(durations.size) if kinds is None else np.asarray(kinds, dtype=np.intp)
         duration_list, kind_list = durations.tolist(), kinds.tolist()
         return cls(
             poly, kinds, kind_list, durations, duration_list,
@@ -402,20 +402,21 @@ class DcmTrajectory:
         return self._com_constants_from(self.dcm_phase_start[0])
 
     def _com_constants_from(self, com0) -> np.ndarray:
+        """:meth:`_com_constants` of a caller's ``com0``, checked; the last one's kept."""
         com0 = np.asarray(com0, dtype=float)
         if com0.shape != (3,) or not np.all(np.isfinite(com0)):
             raise ValueError(f"com0 must be a finite 3-vector, got {com0!r}")
         key = com0.tobytes()
-        if self._com_cache is not None and self._com_cache[0] == key:
-            return self._com_cache[1]
-        K = np.empty((self.n_phases + 1, 3))  # the last row holds the CoM at the end of the plan
-        x_start = com0
-        for phi, kind in enumerate(self._kind):
-            rho, decay, half_c = self._rho[kind], self._decay[kind], 0.5 * self._c[phi]
-            K[phi] = x_start - self._v0[phi] - rho[0] * self._dv[phi] - half_c * decay
-            x_start = self._v0[phi] + polyval(rho, self._duration_list[phi]) * self._dv[phi] + half_c + K[phi] * decay
-        K[-1] = x_start
-        self._com_cache = (key, K)
+        if self._com_cache is None or self._com_cache[0] != key:
+            self._com_cache = (key, self._com_constants(com0))
+        return self._com_cache[1]
+
+    def _com_constants(self, com0: np.ndarray) -> np.ndarray:
+        """(n_phi + 1, 3): ``K`` of each phase (see :meth:`_com_phase_constants`), and last the CoM
+        at the end of the plan, by a compiled loop over the phases."""
+        K, poly, table = np.empty((self.n_phases + 1, 3)), self._table.poly, self._table
+        kernels.com_phase_constants(com0, self._v0, self._dv, self._c, poly.rho, poly.gamma0, table.kinds,
+                                    table.durations, K)
         return K
 
     @_elementwise
