@@ -217,7 +217,19 @@ class DcmTrajectory:
     """
 
     def __init__(self, vrp_waypoints, durations, b, order=5):
-        waypoints, durations = check_waypoints_and_durations(vrp_waypoints, durations)
+        self._setup_per_phase(*check_waypoints_and_durations(vrp_waypoints, durations), b, order)
+
+    @classmethod
+    def _with_durations(cls, trajectory: "DcmTrajectory", durations: np.ndarray) -> "DcmTrajectory":
+        """The constructor on ``trajectory``'s waypoints (shared, not copied) and new ``durations``,
+        a valid float array not to be written to afterwards (step-timing adaptation re-plans online:
+        no checks and no copies)."""
+        new = cls.__new__(cls)
+        new._setup_per_phase(trajectory._waypoints, durations, trajectory.b, trajectory.order)
+        return new
+
+    def _setup_per_phase(self, waypoints, durations, b, order):
+        """:meth:`_setup` with the polynomials of each phase (what the constructor computes)."""
         self._setup(waypoints, PhaseTable.of(phase_polynomials(order, durations, b), durations))
         self._own_poly = self._table.poly  # one row per phase, exactly what boundary_maps computes
 

@@ -416,7 +416,9 @@ def _contact_schedule(phase_starts, footsteps, stances, initial_feet, doubles=No
     """
     t = phase_starts
     doubles = _double_supports(t, len(footsteps)) if doubles is None else doubles
-    singles, swing_from, new = [], dict(initial_feet), tuple.__new__  # (new: see _phase)
+    # ContactPhases of all six fields made by tuple.__new__, without the NamedTuple's argument
+    # handling (a walk has dozens of phases, and step-timing adaptation builds schedules online).
+    singles, swing_from, new = [], dict(initial_feet), tuple.__new__
     for i, step, stance in zip(range(2, len(t), 2), footsteps, stances):  # i: single support k
         side = step.side
         singles.append(new(ContactPhase, (t[i], t[i + 1], stance.side, side, swing_from[side], step)))
@@ -430,15 +432,9 @@ def _double_supports(phase_starts, n_steps: int) -> tuple[ContactPhase, ...]:
     """The double-support phases of an ``n_steps`` walk: the initial transfer, then the one after
     each single support (the last one the final transfer). Functions of the timing alone (and
     immutable): a walk's are kept with its timing."""
-    t = phase_starts
-    return (_phase((0.0, t[2], "double", None, None, None)),
-            *(_phase((t[i + 1], t[i + 2], "double", None, None, None)) for i in range(2, 2 * n_steps + 1, 2)))
-
-
-def _phase(fields: tuple) -> ContactPhase:
-    """A ContactPhase of all six fields, without the NamedTuple's argument handling (a walk has
-    dozens of phases, and step-timing adaptation builds schedules online)."""
-    return tuple.__new__(ContactPhase, fields)
+    t, new = phase_starts, tuple.__new__  # (new: see _contact_schedule)
+    ends = [(0.0, t[2]), *((t[i + 1], t[i + 2]) for i in range(2, 2 * n_steps + 1, 2))]
+    return tuple([new(ContactPhase, (start, end, "double", None, None, None)) for start, end in ends])
 
 
 def plan_walk(
@@ -545,12 +541,13 @@ def retimed(plan: WalkingPlan, durations) -> WalkingPlan:
     old = plan.trajectory._durations  # (read only here: no copy)
     if durations.shape != old.shape:
         raise ValueError(f"retimed: {old.size} phase durations expected, got shape {durations.shape}")
-    if not np.all(np.isfinite(durations) & (durations > 0.0)):
+    values = durations.tolist()
+    valid = math.isfinite(sum(values)) and min(values) > 0.0  # (the common case: a finite sum has finite terms)
+    if not (valid or np.all(np.isfinite(durations) & (durations > 0.0))):
         raise ValueError(f"retimed: phase durations must be finite and positive, got {durations}")
-    if not np.array_equal(durations[:2], old[:2]):
+    if values[:2] != plan.trajectory._duration_list[:2]:
         raise ValueError("retimed: the initial transfer (phases 0, 1) cannot be retimed (D2 fixed w2 for it)")
-    # (The constructor copies the waypoints: no need for the vrp_waypoints copy as well.)
-    trajectory = DcmTrajectory(plan.trajectory._waypoints, durations, plan.b, plan.trajectory.order)
+    trajectory = DcmTrajectory._with_durations(plan.trajectory, durations)  # (durations: our copy, checked)
     footsteps = plan.footsteps
     schedule = _contact_schedule(trajectory._phase_start_list(), footsteps,
                                  _stances(footsteps, plan.initial_feet), plan.initial_feet)
