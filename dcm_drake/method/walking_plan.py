@@ -359,20 +359,20 @@ def _plan(footsteps: tuple, initial_left, initial_right, poses, timing, dz_vrp, 
     # compiled, written into one array (the waypoints, then the phase start DCMs).
     kind_durations = (0.5 * timing.initial_transfer_s, timing.single_support_s, timing.double_support_s,
                       timing.final_transfer_s)
-    table, doubles = _walk_timing(check_order(order), kind_durations, b, len(footsteps))
+    table, supports = _walk_timing(check_order(order), kind_durations, b, len(footsteps))
     n_wp = 2 * len(footsteps) + 3
     solved = np.empty((2 * n_wp - 1, 3))
     waypoints, dcm_phase_start = solved[:n_wp], solved[n_wp:]
     kernels.walk_vrp_waypoints(poses, dz_vrp, 0.5 * ss_vrp_travel, waypoints)
     kernels.solve_d2(waypoints, table.weights, dcm_phase_start)
     trajectory = DcmTrajectory.from_table(waypoints, table, dcm_phase_start)
-    schedule = _contact_schedule(table.starts, footsteps, stances, initial_feet, doubles)
+    schedule = _contact_schedule(footsteps, stances, initial_feet, supports)
     return WalkingPlan(trajectory, footsteps, initial_feet, final_feet, schedule, timing, dz_vrp)
 
 
 @functools.lru_cache(maxsize=64)
 def _walk_timing(order: int, kind_durations: tuple, b: float, n_steps: int) -> tuple[PhaseTable, tuple]:
-    """The :class:`PhaseTable` and :func:`_double_supports` of an ``n_steps`` walk whose four phase
+    """The :class:`PhaseTable` and :func:`_supports` of an ``n_steps`` walk whose four phase
     durations (init-a/b, single, double, final) are ``kind_durations``, its polynomials computed for
     those four only (read-only, kept: a program plans many walks with one timing, and step-timing
     adaptation re-plans online)."""
@@ -382,7 +382,7 @@ def _walk_timing(order: int, kind_durations: tuple, b: float, n_steps: int) -> t
     table = PhaseTable.of(poly, kind_table[kinds], kinds)
     for array in (*poly[:5], table.kinds, table.durations, table.weights, table.sigma_end_column):
         array.setflags(write=False)
-    return table, _double_supports(table.starts, n_steps)
+    return table, _supports(table.starts, n_steps)
 
 
 @functools.lru_cache(maxsize=64)
@@ -407,34 +407,35 @@ def _phase_kinds(n_steps: int) -> np.ndarray:
     return np.array([0, 0, *[1, 2] * (n_steps - 1), 1, 3], dtype=np.intp)
 
 
-def _contact_schedule(phase_starts, footsteps, stances, initial_feet, doubles=None) -> tuple[ContactPhase, ...]:
+def _contact_schedule(footsteps, stances, initial_feet, supports: tuple) -> tuple[ContactPhase, ...]:
     """Double support for the initial transfer, then single support k, double support k, ... final.
 
-    ``phase_starts``: the trajectory's (n_phi + 1) phase start times, ending with its duration; the
-    last double support is the final transfer, so it ends with the plan. ``doubles``: their
-    :func:`_double_supports`, if kept for the timing.
+    ``supports``: the timing's :func:`_supports` (kept for a walk's timing); the last double
+    support is the final transfer, so it ends with the plan.
     """
-    t = phase_starts
-    doubles = _double_supports(t, len(footsteps)) if doubles is None else doubles
+    doubles, single_times = supports
     # ContactPhases of all six fields made by tuple.__new__, without the NamedTuple's argument
     # handling (a walk has dozens of phases, and step-timing adaptation builds schedules online).
     singles, swing_from, new = [], dict(initial_feet), tuple.__new__
-    for i, step, stance in zip(range(2, len(t), 2), footsteps, stances):  # i: single support k
+    for (start, end), step, stance in zip(single_times, footsteps, stances):  # single support k
         side = step.side
-        singles.append(new(ContactPhase, (t[i], t[i + 1], stance.side, side, swing_from[side], step)))
+        singles.append(new(ContactPhase, (start, end, stance.side, side, swing_from[side], step)))
         swing_from[side] = step
     schedule = [*doubles, *singles]
     schedule[::2], schedule[1::2] = doubles, singles  # (interleaved)
     return tuple(schedule)
 
 
-def _double_supports(phase_starts, n_steps: int) -> tuple[ContactPhase, ...]:
-    """The double-support phases of an ``n_steps`` walk: the initial transfer, then the one after
-    each single support (the last one the final transfer). Functions of the timing alone (and
-    immutable): a walk's are kept with its timing."""
+def _supports(phase_starts, n_steps: int) -> tuple[tuple[ContactPhase, ...], tuple]:
+    """The double-support phases of an ``n_steps`` walk (the initial transfer, then the one after
+    each single support, the last one the final transfer) and the ``(start, end)`` times of its
+    single supports, from its (n_phi + 1) phase start times ending with its duration. Functions of
+    the timing alone (and immutable): a walk's are kept with its timing."""
     t, new = phase_starts, tuple.__new__  # (new: see _contact_schedule)
-    ends = [(0.0, t[2]), *((t[i + 1], t[i + 2]) for i in range(2, 2 * n_steps + 1, 2))]
-    return tuple([new(ContactPhase, (start, end, "double", None, None, None)) for start, end in ends])
+    single_times = tuple([(t[i], t[i + 1]) for i in range(2, 2 * n_steps + 1, 2)])
+    double_times = [(0.0, t[2]), *((t[i + 1], t[i + 2]) for i in range(2, 2 * n_steps + 1, 2))]
+    doubles = tuple([new(ContactPhase, (start, end, "double", None, None, None)) for start, end in double_times])
+    return doubles, single_times
 
 
 def plan_walk(
@@ -549,6 +550,6 @@ def retimed(plan: WalkingPlan, durations) -> WalkingPlan:
         raise ValueError("retimed: the initial transfer (phases 0, 1) cannot be retimed (D2 fixed w2 for it)")
     trajectory = DcmTrajectory._with_durations(plan.trajectory, durations)  # (durations: our copy, checked)
     footsteps = plan.footsteps
-    schedule = _contact_schedule(trajectory._phase_start_list(), footsteps,
-                                 _stances(footsteps, plan.initial_feet), plan.initial_feet)
+    supports = _supports(trajectory._phase_start_list(), len(footsteps))
+    schedule = _contact_schedule(footsteps, _stances(footsteps, plan.initial_feet), plan.initial_feet, supports)
     return dataclasses.replace(plan, trajectory=trajectory, contact_schedule=schedule)
