@@ -120,8 +120,8 @@ def _start_dcms_of(waypoints: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """The (n_wp - 1, 3) phase start DCMs through ``waypoints`` (n_wp, 3), phase phi's weights of
     (15) in row phi of ``weights``, by the compiled backward iteration (15), (17), (18)."""
     starts = np.empty((max(waypoints.shape[0] - 1, 0), 3))
-    if weights.shape != starts.shape:  # (the kernel reads what it is given, without bounds checks)
-        raise ValueError(f"{starts.shape[0]} phases need weights of shape {starts.shape}, got {weights.shape}")
+    if waypoints.shape[1:] != (3,) or weights.shape != starts.shape:  # (the kernel reads without bounds checks)
+        raise ValueError(f"(n_wp, 3) waypoints, (n_wp - 1, 3) weights expected, got {waypoints.shape}, {weights.shape}")
     if starts.shape[0]:
         kernels.backward_iteration(waypoints, weights, starts)
     return starts
@@ -276,6 +276,8 @@ class DcmTrajectory:
         wp = self._waypoints
         if dcm_phase_start is None:
             dcm_phase_start = _start_dcms_of(wp, table.weights)
+        elif dcm_phase_start.shape != (self.n_phases, 3):  # (the kernel below reads without bounds checks)
+            raise ValueError(f"dcm_phase_start must have shape ({self.n_phases}, 3), got {dcm_phase_start.shape}")
         # xi(t) = v0 + sigma(t) dv + e^((t-T)/b) c, c = xi_T - v0 - sigma_T dv: the homogeneous part;
         # dv, xi_T (18), (17) and c computed by one compiled loop, into one array.
         coefficients = np.empty((3, self.n_phases, 3))

@@ -88,8 +88,10 @@ def solve_d2_rows(v_wp: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """Sets ``v_wp[1]`` (a float array (n_wp >= 3, 3)) in place so that D2 holds; returns the phase
     start DCMs (n_phi, 3). ``weights``: the (n_phi, 3) weights ``(alpha0, beta0, gamma0)`` of (15) of
     each phase (see :func:`~dcm_drake.method.kernels.solve_d2`, which solves it)."""
-    starts = np.empty((v_wp.shape[0] - 1, 3))
-    if v_wp.shape[0] < 3 or weights.shape != starts.shape:  # (the kernel reads without bounds checks)
+    n_wp = v_wp.shape[0]
+    # (The kernel reads and writes without bounds checks.)
+    if v_wp.ndim != 2 or n_wp < 3 or v_wp.shape[1] != 3 or weights.shape != (n_wp - 1, 3):
         raise ValueError(f"D2 needs n_wp >= 3 waypoints and (n_wp - 1, 3) weights, got {v_wp.shape}, {weights.shape}")
+    starts = np.empty((n_wp - 1, 3))
     kernels.solve_d2(v_wp, weights, starts)
     return starts
