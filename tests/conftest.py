@@ -14,9 +14,9 @@ from hypothesis import settings
 settings.register_profile("deterministic", derandomize=True, database=None)
 settings.load_profile("deterministic")
 
-# The whole-body QP's numba kernels compile on their first import in a fresh checkout (about ten
-# seconds) and are cached: do it once here, so the CLI processes the tests start (which wait on
-# timeouts) find them compiled.
+# The whole-body QP's numba kernels (and, through the package, the planner's) compile on their
+# first import in a fresh checkout (about ten seconds) and are cached: do it once here, so the CLI
+# processes the tests start (which wait on timeouts) find them compiled.
 import dcm_drake.control.kernels  # noqa: E402,F401
 
 
