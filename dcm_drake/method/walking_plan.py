@@ -333,8 +333,10 @@ def _pose_rows(feet) -> np.ndarray:
 
 def _checked_parameters(timing, dz_vrp, ss_vrp_travel, gravity) -> tuple:
     """``(timing, dz_vrp, ss_vrp_travel, b)`` of :func:`plan_from_footsteps`, checked."""
-    timing = timing or GaitTiming()
-    timing.validate()
+    if timing:
+        timing.validate()  # (fields may have been edited since it was made)
+    else:
+        timing = GaitTiming()  # (validated as it is made)
     dz_vrp = _check_positive("dz_vrp", dz_vrp)
     ss_vrp_travel = _check_finite("ss_vrp_travel", ss_vrp_travel)
     return timing, dz_vrp, ss_vrp_travel, math.sqrt(dz_vrp / _check_positive("gravity", gravity))
@@ -352,7 +354,8 @@ def _plan(footsteps: tuple, initial_left, initial_right, poses, timing, dz_vrp, 
         limits._check_poses(footsteps, stances, poses[2:], poses[1:-1], _left_steps(len(footsteps), footsteps[0].side))
 
     final_feet = dict(initial_feet)
-    final_feet.update({step.side: step for step in footsteps[-2:]})
+    for step in footsteps[-2:]:
+        final_feet[step.side] = step
     # Every input was checked above or when its Footstep / GaitTiming was made: skip re-checking.
     # The walk has four distinct phase durations, so its polynomials are computed for those only,
     # and its PhaseTable is kept for the timing. The waypoints, D2 and the backward iteration are
