@@ -1,5 +1,6 @@
 """Compiled (numba) kernels of the walk planner's loops: the footsteps of a walk, the reach check,
-the VRP waypoints, D2 and the backward iteration (15)-(18). Pure numpy + numba, no Drake.
+the VRP waypoints, D2 (25)-(26) and the backward iteration (15)-(18), a trajectory's per-phase
+constants of (10) and of its CoM. Pure numpy + numba, no Drake.
 
 Why compiled: each is a loop over a dozen footsteps or two dozen phases of a few scalar operations.
 On Python floats such a loop costs microseconds (most of ``plan_walk``'s 60 us were these loops and
