@@ -8,7 +8,7 @@ inside a simulation, whose contact solver evicts numpy's and LAPACK's code from 
 ticks (``np.linalg.solve`` alone: 14 us in a loop, 60 us a tick in ``stand``). A few compiled
 functions with a few kilobytes of code do it all (the QP's assembly: about 117 -> 45 us a tick).
 
-The compiled code is cached (:mod:`dcm_drake.control._numba`): the first process to import this
+The compiled code is cached (:mod:`dcm_drake._numba`): the first process to import this
 module compiles it (about ten seconds), later ones load it (a fraction of a second).
 """
 
@@ -20,7 +20,7 @@ import numba
 import numpy as np
 from numba.types import boolean, float64, int64, void
 
-from dcm_drake.control._numba import BOOL_IN, IDX, MASK, MAT, MAT_IN, TEN_IN, VEC, VEC_IN
+from dcm_drake._numba import BOOL_IN, IDX, MASK, MAT, MAT_IN, TEN_IN, VEC, VEC_IN
 from dcm_drake.control.rigid_body import frame_jacobian_and_bias, point_jacobians
 
 

@@ -25,7 +25,7 @@ import numba
 import numpy as np
 from numba.types import float64, void
 
-from dcm_drake.control._numba import BOOL_IN, IDX, MASK, MAT, MAT_IN, TEN, TEN_IN, VEC, VEC_IN
+from dcm_drake._numba import BOOL_IN, IDX, MASK, MAT, MAT_IN, TEN, TEN_IN, VEC, VEC_IN
 
 #: Joint types of :attr:`RigidBodyTree.joint_type`.
 WELD, REVOLUTE, PRISMATIC, FLOATING = 0, 1, 2, 3

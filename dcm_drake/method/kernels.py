@@ -19,17 +19,9 @@ import math
 
 import numba
 import numpy as np
-from numba.types import Array, boolean, float64, int64, intp, void
+from numba.types import boolean, float64, int64, void
 
-from dcm_drake.resources import cache_dir
-
-if not numba.config.CACHE_DIR:  # (read by each cached function as it is declared below)
-    numba.config.CACHE_DIR = str(cache_dir() / "numba")
-
-# Any layout; what a kernel only reads may be read-only, what it writes may not.
-VEC, MAT = float64[:], float64[:, :]
-VEC_IN, MAT_IN = Array(float64, 1, "A", readonly=True), Array(float64, 2, "A", readonly=True)
-BOOL_IN, IDX_IN = Array(boolean, 1, "A", readonly=True), Array(intp, 1, "A", readonly=True)
+from dcm_drake._numba import BOOL_IN, IDX, MAT, MAT_IN, VEC, VEC_IN
 
 
 @numba.njit(boolean(MAT_IN), cache=True)
@@ -177,7 +169,7 @@ def polyval(coeffs, t) -> float:
     return result
 
 
-@numba.njit(void(VEC_IN, MAT_IN, MAT_IN, MAT_IN, MAT_IN, VEC_IN, IDX_IN, VEC_IN, MAT), cache=True)
+@numba.njit(void(VEC_IN, MAT_IN, MAT_IN, MAT_IN, MAT_IN, VEC_IN, IDX, VEC_IN, MAT), cache=True)
 def com_phase_constants(com0, v0, dv, c, rho, decay, kinds, durations, K):
     """The CoM solution's constants ``K`` (n_phi + 1, 3) propagated from ``com0`` through the phases
     (see :meth:`~dcm_drake.method.preview.DcmTrajectory._com_phase_constants`): in phase phi,
