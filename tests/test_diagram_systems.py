@@ -78,6 +78,26 @@ def test_pushes_ramp_and_apply_at_the_body(plant_and_q0):
         Scenario(pushes=[Push(duration_s=0.1, ramp_s=0.1)]).validate()
 
 
+def test_pushes_follow_the_applied_force_and_edited_pushes(plant_and_q0):
+    # The system sets a body's spatial force only when it changed: each evaluation must still give
+    # the forces of now, also when they change back, or a push is edited after the system was made.
+    plant, _ = plant_and_q0
+    push = Push(body="pelvis", start_s=1.0, duration_s=1.0, force_N=[10.0, -20.0, 0.0])
+    system = ExternalPushes(plant, [push], applied_body="pelvis")
+    context = system.CreateDefaultContext()
+    port = system.GetOutputPort("spatial_forces")
+    for t, applied, force_N in ((0.5, [1.0, 2.0, 3.0], [10.0, -20.0, 0.0]), (1.5, [1.0, 2.0, 3.0], [10.0, -20.0, 0.0]),
+                                (1.6, [0.0, 0.0, 0.0], [10.0, -20.0, 0.0]), (1.7, [1.0, 2.0, 3.0], [5.0, 0.0, 0.0]),
+                                (2.5, [1.0, 2.0, 3.0], [5.0, 0.0, 0.0])):
+        push.force_N = force_N
+        context.SetTime(t)
+        system.GetInputPort("applied_force").FixValue(context, applied)
+        pushed, extra = port.Eval(context)
+        np.testing.assert_array_equal(pushed.F_Bq_W.translational(), push.scale(t) * np.array(force_N))
+        np.testing.assert_array_equal(extra.F_Bq_W.translational(), applied)
+        np.testing.assert_array_equal(system.forces_at(t)[0], push.scale(t) * np.array(force_N))
+
+
 def test_default_vrp_height_is_the_models_standing_com_height(plant_and_q0):
     plant, q0 = plant_and_q0
     context = plant.CreateDefaultContext()

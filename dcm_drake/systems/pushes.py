@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import struct
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
@@ -43,6 +45,11 @@ class ExternalPushes(LeafSystem):
             applied = ExternallyAppliedSpatialForce()
             applied.body_index, applied.p_BoBq_B = body.index(), np.zeros(3)
             self._applied_forces.append(applied)
+        # The bytes of the force each of them holds (None: not set yet). Most of the time a push's
+        # force is what it was at the last evaluation (zero outside its window, flat inside), and a
+        # SpatialForce costs more than all the rest of the evaluation: it is made only for a new force.
+        self._forces_set = [None] * len(self._applied_forces)
+        self._push_cache = [(None, None)] * len(self._pushes)  # per push: (key, force) of _push_forces
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._applied = self.DeclareVectorInputPort("applied_force", 3)
         # The forces are a function of time (when there are pushes) and of ``applied_force`` only:
@@ -56,9 +63,22 @@ class ExternalPushes(LeafSystem):
         self.DeclareVectorOutputPort("force_on_body", 6 * len(self._bodies), self._calc_arrows)
 
     def _forces(self, context) -> list[np.ndarray]:
-        """Each push's force and then the applied force [N], now."""
+        """Each push's force and then the applied force [N], now (the system's own arrays: not to
+        be written to)."""
         applied = self._applied.Eval(context) if self._applied.HasValue(context) else np.zeros(3)
-        return [*self.forces_at(context.get_time()), np.asarray(applied, dtype=float)]
+        return [*self._push_forces(context.get_time()), np.asarray(applied, dtype=float)]
+
+    def _push_forces(self, t: float) -> list[np.ndarray]:
+        """:meth:`forces_at` ``(t)``, each push's force made anew only when its scale or ``force_N``
+        changed since the last evaluation (most of the time it is zero, or flat through the push)."""
+        forces = []
+        for i, push in enumerate(self._pushes):
+            scale = push.scale(t)
+            key = struct.pack(f"{1 + len(push.force_N)}d", scale, *push.force_N)  # (exact bytes)
+            if self._push_cache[i][0] != key:
+                self._push_cache[i] = key, scale * np.asarray(push.force_N, dtype=float)  # (as forces_at)
+            forces.append(self._push_cache[i][1])
+        return forces
 
     @staticmethod
     def _floating_base(plant):
@@ -73,11 +93,16 @@ class ExternalPushes(LeafSystem):
         return [push.scale(t) * np.asarray(push.force_N, dtype=float) for push in self._pushes]
 
     def _calc_spatial(self, context, output):
-        forces = self._forces(context)
-        count = len(forces) if self._applied.HasValue(context) else len(forces) - 1
-        for applied, force in zip(self._applied_forces, forces[:count]):  # (made once: set each step)
-            applied.F_Bq_W = SpatialForce(self._zero3, force)
-        output.set_value(self._applied_forces[:count])
+        if self._applied.HasValue(context):
+            forces = self._forces(context)
+        else:  # (the applied force is not applied)
+            forces = self._push_forces(context.get_time())
+        for i, force in enumerate(forces):  # (made once: set when their force changes)
+            key = force.tobytes()  # (exact, the sign of a zero included)
+            if key != self._forces_set[i]:
+                self._applied_forces[i].F_Bq_W = SpatialForce(self._zero3, force)
+                self._forces_set[i] = key
+        output.set_value(self._applied_forces[: len(forces)])  # (copied into the output)
 
     def _calc_total(self, context, output):
         output.SetFromVector(sum(self._forces(context), np.zeros(3)))
