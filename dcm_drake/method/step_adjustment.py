@@ -33,6 +33,7 @@ and :func:`handover_offset` keeps the commanded VRP of (41) from jumping with it
 import dataclasses
 import functools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -118,7 +119,20 @@ def footstep_positions_offsets(adjustments: np.ndarray, shift_following: bool) -
     """(n_steps, 3) how far each footstep moved, for (n_steps, 3) adjustments made at each one:
     its own, plus, with ``shift_following``, those of every earlier footstep."""
     adjustments = np.asarray(adjustments, dtype=float)
-    return np.cumsum(adjustments, axis=0) if shift_following else adjustments
+    return adjustments.cumsum(axis=0) if shift_following else adjustments  # (np.cumsum's wrapper costs as much)
+
+
+class _Moved(NamedTuple):
+    """What the adjustments already made move: the VRP waypoints, (n_wp, 3) (29), and the
+    footsteps' positions, (n_steps, 3) (:func:`footstep_positions_offsets`)."""
+
+    waypoints: np.ndarray
+    footsteps: np.ndarray
+
+
+def _moved_by(footsteps, adjustments, shift_following: bool) -> _Moved:
+    """The :class:`_Moved` of (n_steps, 3) ``adjustments`` of ``footsteps``."""
+    return _Moved(waypoint_offsets(footsteps, adjustments), footstep_positions_offsets(adjustments, shift_following))
 
 
 def references(trajectory, t: float, offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -145,14 +159,17 @@ def clamp_to_reach(position, stance: Footstep, side: str, limits: FootstepLimits
 
 def _clamp_to_reach(position, stance_position, stance_yaw: float, side: str, limits: FootstepLimits) -> np.ndarray:
     """:func:`clamp_to_reach` for a stance foot at ``stance_position``, ``stance_yaw``."""
+    position, stance_position = (np.asarray(value, dtype=float).tolist() for value in (position, stance_position))
     return np.array(_clamp_to_reach_floats(position, stance_position, stance_yaw, side, limits))
 
 
-def _clamp_to_reach_floats(position, stance_position, stance_yaw: float, side: str, limits: FootstepLimits) -> list:
-    """:func:`_clamp_to_reach` as a list of Python floats (scalar maths: it runs every tick)."""
+def _clamp_to_reach_floats(position: list, stance_position: list, stance_yaw: float, side: str,
+                           limits: FootstepLimits) -> list:
+    """:func:`_clamp_to_reach` for positions given as lists of Python floats, as one (scalar maths:
+    it runs every tick)."""
     c, s = math.cos(stance_yaw), math.sin(stance_yaw)
-    x, y, z = (float(value) for value in position)
-    sx, sy = float(stance_position[0]), float(stance_position[1])
+    x, y, z = position
+    sx, sy = stance_position[0], stance_position[1]
     forward, lateral = c * (x - sx) + s * (y - sy), -s * (x - sx) + c * (y - sy)
     sign = 1.0 if side == "left" else -1.0
     forward = min(max(forward, -limits.max_backward_m), limits.max_forward_m)
@@ -173,14 +190,18 @@ def stance_of(plan: WalkingPlan, k: int, moved: np.ndarray) -> Footstep:
 def reachable_adjustment(plan, footsteps, k, dv, adjustments, limits, shift_following=False) -> np.ndarray:
     """``dv`` for footstep ``k`` (on top of ``adjustments``, (n_steps, 3), ``adjustments[k]`` excluded)
     changed so that the footstep lands inside ``limits`` around its (moved) stance foot."""
+    return _reachable(plan, k, dv, footstep_positions_offsets(adjustments, shift_following), limits)
+
+
+def _reachable(plan, k, dv, moved, limits) -> np.ndarray:
+    """:func:`reachable_adjustment` with the footsteps moved by ``moved`` (:func:`footstep_positions_offsets`)."""
     # On Python floats (it runs every tick): the same sums as on the 3-vectors, coordinate by coordinate.
-    moved = footstep_positions_offsets(adjustments, shift_following)
     step = plan.footsteps[k]
     own = moved[k].tolist()
     position = [p + m + d for p, m, d in zip(step.pose, own, np.asarray(dv, dtype=float).tolist())]
     if k == 0:
         stance = stance_of(plan, 0, moved)
-        stance_position, stance_yaw = stance.position, stance.yaw
+        stance_position, stance_yaw = stance.pose[:3], stance.yaw
     else:  # stance_of(plan, k, moved), without making a Footstep
         stance = plan.footsteps[k - 1]
         stance_position, stance_yaw = [p + m for p, m in zip(stance.pose, moved[k - 1].tolist())], stance.yaw
@@ -234,22 +255,28 @@ def shortened_durations(durations, k: int, t: float, fraction: float, timing: St
 def dcm_error(plan, footsteps, t, dcm, adjustments) -> np.ndarray:
     """``xi_err = xi - xi_ref`` (31) at plan time ``t``, the reference moved by the footstep
     ``adjustments`` ((n_steps, 3)) already made."""
-    _, xi_ref, _ = references(plan.trajectory, t, waypoint_offsets(footsteps, adjustments))
+    return _dcm_error(plan.trajectory, t, dcm, waypoint_offsets(footsteps, adjustments))
+
+
+def _dcm_error(trajectory, t, dcm, waypoint_moves) -> np.ndarray:
+    """:func:`dcm_error` for the waypoints moved by ``waypoint_moves`` ((n_wp, 3), (29))."""
+    _, xi_ref, _ = references(trajectory, t, waypoint_moves)
     return np.asarray(dcm, dtype=float) - xi_ref
 
 
 def clamped_adjustment(plan, footsteps, k, t, dcm, adjustments, limits, shift_following=False):
     """``(xi_err, dv)``: the DCM error (31) of the measured ``dcm`` at plan time ``t`` and footstep
     ``k``'s adjustment (32) for it, clamped to its reach (``adjustments``: those already made)."""
-    xi_err, _, dv = _clamped(plan, footsteps, k, t, dcm, adjustments, limits, shift_following)
+    xi_err, _, dv = _clamped(plan, footsteps, k, t, dcm, _moved_by(footsteps, adjustments, shift_following), limits)
     return xi_err, dv
 
 
-def _clamped(plan, footsteps, k, t, dcm, adjustments, limits, shift_following):
-    """:func:`clamped_adjustment` as ``(xi_err, dv before the clamp, dv)``."""
-    xi_err = dcm_error(plan, footsteps, t, dcm, adjustments)
+def _clamped(plan, footsteps, k, t, dcm, moved: _Moved, limits):
+    """:func:`clamped_adjustment` as ``(xi_err, dv before the clamp, dv)``, for what the adjustments
+    already made move (:func:`_moved_by`)."""
+    xi_err = _dcm_error(plan.trajectory, t, dcm, moved.waypoints)
     wanted = adjustment(footsteps[k], xi_err)
-    return xi_err, wanted, reachable_adjustment(plan, footsteps, k, wanted, adjustments, limits, shift_following)
+    return xi_err, wanted, _reachable(plan, k, wanted, moved.footsteps, limits)
 
 
 def _norm(vector: np.ndarray) -> float:
@@ -387,6 +414,7 @@ class StepAdjustment:
         # Modifiable footsteps by phase durations (a cache: each is a function of the durations).
         self._footsteps = {plan.trajectory.durations.tobytes(): self.footsteps}
         self._plans = {}  # (plan, modifiable footsteps) by phase durations: plan_for's cache
+        self._committed = None  # (footsteps, committed bytes, their _Moved): _moved_by_committed's memo
 
     def initial_state(self) -> AdjusterState:
         n = len(self.footsteps)
@@ -459,9 +487,19 @@ class StepAdjustment:
 
     def _adjustment(self, plan, footsteps, k, t, dcm, committed) -> tuple[np.ndarray, np.ndarray, bool]:
         """``(xi_err, dv, clamped)``: :func:`clamped_adjustment` and whether the clamp changed it."""
-        xi_err, wanted, dv = _clamped(plan, footsteps, k, t, dcm, committed, self.limits, self.shift_following)
+        moved = self._moved_by_committed(footsteps, committed)
+        xi_err, wanted, dv = _clamped(plan, footsteps, k, t, dcm, moved, self.limits)
         clamped = _norm(dv - wanted) > 1e-9  # (1e-9: the clamp's rounding)
         return xi_err, dv, bool(clamped)
+
+    def _moved_by_committed(self, footsteps, committed) -> _Moved:
+        """:func:`_moved_by` the ``committed`` adjustments of ``footsteps``, remembered for the last
+        ones: they change at touchdowns only, and are read every tick. (Keyed on the footsteps
+        object, held, and the exact bytes of the adjustments: what it returns is what it would compute.)"""
+        key, last = committed.tobytes(), self._committed
+        if last is None or last[0] is not footsteps or last[1] != key:
+            last = self._committed = footsteps, key, _moved_by(footsteps, committed, self.shift_following)
+        return last[2]
 
     def _hurried(self, plan, k) -> bool:
         """Whether footstep ``k``'s double support and swing (phases 2k+1, 2k+2) were shortened.

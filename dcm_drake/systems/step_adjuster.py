@@ -101,10 +101,11 @@ class StepAdjuster(LeafSystem):
         return self.plan_for(context.get_discrete_state(self._state["durations"]).value())[0]
 
     def _read(self, state) -> AdjusterState:
+        # get_value gives read-only views: the method never changes a state in place, and this update
+        # writes the state only after its last use of them.
         n = len(self._method.footsteps)
-        value = {name: np.array(state.get_value(index)) for name, index in self._state.items()}  # (copies)
-        return AdjusterState(value["committed"].reshape(-1, 3)[:n], value["dv"], int(value["k"][0]),
-                             value["durations"], value["handover"])
+        committed, dv, k, durations, handover = (state.get_value(index) for index in self._state.values())
+        return AdjusterState(committed.reshape(-1, 3)[:n], dv, int(k[0]), durations, handover)
 
     def _update(self, context, state):
         # On the tick grid; the update at t_k stores the references for the next tick (see above).
@@ -120,6 +121,6 @@ class StepAdjuster(LeafSystem):
         for name, index in self._state.items():
             value = getattr(decided, name)
             if value is not getattr(before, name):
-                value = np.atleast_1d(np.asarray(value, dtype=float)).ravel()
+                value = np.asarray(value, dtype=float).reshape(-1)  # (k: an int)
                 if value.size:
                     state.set_value(index, value)
