@@ -159,3 +159,19 @@ def test_the_step_adjustment_passes_on_what_it_does_not_change():
     assert later.committed is state.committed and later.durations is state.durations
     assert later.handover is state.handover and later.dv is not state.dv
     assert later.dv[0] > 0.0 and state.dv[0] == 0.0  # (and the input state was not changed)
+
+
+@settings(max_examples=25, deadline=None)
+@given(trajectories())
+def test_references_into_is_evaluate_and_com_and_velocity(traj):
+    """The planner's one compiled call gives the five references of evaluate() and
+    com_and_velocity(), bit for bit, before, inside and after the plan; a NaN time is refused."""
+    out = np.full((5, 3), np.nan)
+    com0 = traj.dcm(0.0) + np.array([0.01, 0.0, -0.002])
+    for t in times_of(traj, 17):
+        for start in (None, com0):
+            traj.references_into(t, out, start)
+            expected = [*traj.evaluate(t), *traj.com_and_velocity(t, start)]
+            assert out.tolist() == [x.tolist() for x in expected]
+    with pytest.raises(ValueError, match="NaN"):
+        traj.references_into(float("nan"), out)

@@ -21,7 +21,7 @@ import numba
 import numpy as np
 from numba.types import boolean, float64, int64, void
 
-from dcm_drake._numba import BOOL_IN, IDX, MAT, MAT_IN, VEC, VEC_IN
+from dcm_drake._numba import BOOL_IN, IDX, MAT, MAT_IN, TEN_IN, VEC, VEC_IN
 
 
 @numba.njit(boolean(MAT_IN), cache=True)
@@ -167,6 +167,67 @@ def polyval(coeffs, t) -> float:
     for k in range(coeffs.shape[0] - 1, -1, -1):
         result = result * t + coeffs[k]
     return result
+
+
+@numba.njit(void(float64, VEC_IN, VEC_IN, IDX, TEN_IN, VEC_IN, MAT_IN, MAT_IN, MAT_IN, MAT_IN, VEC_IN, float64,
+                 boolean, MAT), cache=True)
+def references_at(t, starts, durations, kinds, polynomials, decay, v0, dv, c, K, last, b, with_com, out):
+    """The references at time ``t`` (not NaN) into the rows of ``out``: VRP (5), DCM (10) and its
+    rate, and with ``with_com`` the CoM and its velocity (see
+    :meth:`~dcm_drake.method.preview.DcmTrajectory.com_and_velocity`; ``K``: its per-phase constants).
+    Phase phi starts at ``starts[phi]`` (``starts[-1]``: the end), lasts ``durations[phi]``, and has
+    its polynomials (``polynomials``: (7, rows, coefficients), in the order of ``POLYNOMIALS``) and
+    ``e^(-T/b)`` in row ``kinds[phi]``; ``v0``, ``dv``, ``c``: its coefficients of (10). Before the
+    start the references rest at their start, after the end on the last waypoint ``last``."""
+    n = durations.shape[0]
+    if t <= 0.0:  # (the phase lookup of DcmTrajectory.locate)
+        phi, tl, held = 0, 0.0, t < 0.0
+    elif t >= starts[n]:
+        phi, tl, held = n - 1, durations[n - 1], t > starts[n]
+    else:
+        low, high = 0, n  # the last phase starting at or before t
+        while high - low > 1:
+            middle = (low + high) // 2
+            if starts[middle] <= t:
+                low = middle
+            else:
+                high = middle
+        phi, tl, held = low, t - starts[low], False
+    kind = kinds[phi]
+    after_end = held and t > 0.0
+    gamma = math.exp((tl - durations[phi]) / b)
+    f, sigma, sigma_dot = polyval(polynomials[0, kind], tl), polyval(polynomials[3, kind], tl), polyval(polynomials[4, kind], tl)
+    rate = gamma / b
+    for i in range(3):
+        x, d, h = v0[phi, i], dv[phi, i], c[phi, i]
+        if after_end:  # at rest on the last waypoint
+            out[0, i], out[1, i], out[2, i] = last[i], last[i], 0.0
+        else:
+            out[0, i] = x + f * d  # (5)
+            out[1, i] = x + sigma * d + gamma * h  # (10)
+            out[2, i] = 0.0 if held else sigma_dot * d + rate * h
+    if not with_com:
+        return
+    if held and t <= 0.0:  # before the start: at rest where the CoM starts
+        rho0, g = polynomials[5, kind, 0], decay[kind]
+        for i in range(3):
+            out[3, i] = K[0, i] + v0[phi, i] + rho0 * dv[phi, i] + 0.5 * c[phi, i] * g
+            out[4, i] = 0.0
+        return
+    if held:  # after the end the DCM rests on the last waypoint; the CoM converges to it
+        g = math.exp(-(t - starts[n]) / b)
+        rate = -g / b
+        for i in range(3):
+            offset = K[n, i] - last[i]
+            out[3, i], out[4, i] = last[i] + g * offset, rate * offset
+        return
+    rising, falling = math.exp((tl - durations[phi]) / b), math.exp(-tl / b)
+    rho, rho_dot = polyval(polynomials[5, kind], tl), polyval(polynomials[6, kind], tl)
+    rising_rate, falling_rate = rising / b, falling / b
+    for i in range(3):
+        half_c = 0.5 * c[phi, i]
+        out[3, i] = v0[phi, i] + rho * dv[phi, i] + rising * half_c + falling * K[phi, i]
+        out[4, i] = rho_dot * dv[phi, i] + rising_rate * half_c - falling_rate * K[phi, i]
 
 
 @numba.njit(void(VEC_IN, MAT_IN, MAT_IN, MAT_IN, MAT_IN, VEC_IN, IDX, VEC_IN, MAT), cache=True)

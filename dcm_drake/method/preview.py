@@ -376,22 +376,30 @@ class DcmTrajectory:
         return np.array(vrp), np.array(dcm), np.array(dcm_dot)
 
     def evaluate_floats(self, t) -> tuple[list, list, list]:
-        """:meth:`evaluate` as lists of Python floats: per coordinate, (5) and (10) on floats are
-        several times cheaper than numpy calls on 3-vectors (the planner's path, every tick)."""
-        phi, tl, held = self.locate(t)
-        kind, (v0, dv, c, last) = self._kind[phi], self._phase_lists
-        if held and t > 0.0:  # after the end: at rest on the last waypoint (held before the start: t = 0)
-            return last[:], last[:], [0.0, 0.0, 0.0]
-        (x, y, z), (dx, dy, dz), (cx, cy, cz) = v0[phi], dv[phi], c[phi]  # (unpacked: cheaper than loops)
-        gamma = math.exp((tl - self._duration_list[phi]) / self.b)
-        f, sigma = polyval(self._f[kind], tl), polyval(self._sigma[kind], tl)
-        sigma_dot = polyval(self._sigma_dot[kind], tl)
-        rate = gamma / self.b
-        vrp = [x + f * dx, y + f * dy, z + f * dz]  # (5)
-        dcm = [x + sigma * dx + gamma * cx, y + sigma * dy + gamma * cy, z + sigma * dz + gamma * cz]  # (10)
-        if held:  # (before the start: at rest)
-            return vrp, dcm, [0.0, 0.0, 0.0]
-        return vrp, dcm, [sigma_dot * dx + rate * cx, sigma_dot * dy + rate * cy, sigma_dot * dz + rate * cz]
+        """:meth:`evaluate` as lists of Python floats (for callers that go on on floats)."""
+        vrp, dcm, dcm_dot = self.references_into(t, np.empty((5, 3)), with_com=False)[:3].tolist()
+        return vrp, dcm, dcm_dot
+
+    def references_into(self, t, out: np.ndarray, com0=None, with_com: bool = True) -> np.ndarray:
+        """``out`` (5, 3) filled with the references at time ``t``: VRP (5), DCM (10), DCM rate,
+        and (``with_com``) the CoM and its velocity (:meth:`com_and_velocity`) -- what a 1 kHz
+        planner reads, by one compiled call (``kernels.references_at``; the numpy methods give the
+        same values)."""
+        t = float(t)
+        if t != t:
+            raise ValueError("time t is NaN")
+        K = self._com_phase_constants(com0) if with_com else self._v0  # (K is not read without the CoM)
+        kernels.references_at(t, self._starts, self._durations, self._table.kinds, self._table.poly.polynomials,
+                              self._table.poly.gamma0, self._v0, self._dv, self._c, K, self._waypoints[-1], self.b,
+                              with_com, out)
+        return out
+
+    @functools.cached_property
+    def _starts(self) -> np.ndarray:
+        """The phase start times and, last, the duration, as an array (for the compiled evaluation)."""
+        starts = np.array(self._table.starts)
+        starts.setflags(write=False)
+        return starts
 
     @functools.cached_property
     def _phase_lists(self) -> tuple[list, list, list, list]:
@@ -450,34 +458,8 @@ class DcmTrajectory:
 
     def com_and_velocity_floats(self, t: float, com0=None) -> tuple[list, list]:
         """:meth:`com_and_velocity` as lists of Python floats (see :meth:`evaluate_floats`)."""
-        K = self._default_com_list if com0 is None else self._com_phase_constants(com0).tolist()
-        phi, tl, held = self.locate(t)
-        kind, (v0, dv, c, last) = self._kind[phi], self._phase_lists
-        v0, dv, c = v0[phi], dv[phi], c[phi]
-        if held and t <= 0.0:
-            rho0, decay = self._rho[kind][0], self._decay[kind]
-            return [k + p + rho0 * q + 0.5 * r * decay for k, p, q, r in zip(K[0], v0, dv, c)], [0.0, 0.0, 0.0]
-        if held:  # after the end the DCM rests on the last waypoint; the CoM converges to it
-            decay = math.exp(-(float(t) - self.duration) / self.b)
-            rate = -decay / self.b
-            offset = [k - w for k, w in zip(K[-1], last)]
-            return [w + decay * o for w, o in zip(last, offset)], [rate * o for o in offset]
-        rising = math.exp((tl - self._duration_list[phi]) / self.b)
-        falling = math.exp(-tl / self.b)
-        rho, rho_dot = polyval(self._rho[kind], tl), polyval(self._rho_dot[kind], tl)
-        rising_rate, falling_rate = rising / self.b, falling / self.b
-        (x, y, z), (dx, dy, dz), (kx, ky, kz) = v0, dv, K[phi]  # (unpacked: cheaper than loops)
-        hx, hy, hz = 0.5 * c[0], 0.5 * c[1], 0.5 * c[2]
-        return (
-            [x + rho * dx + rising * hx + falling * kx, y + rho * dy + rising * hy + falling * ky,
-             z + rho * dz + rising * hz + falling * kz],
-            [rho_dot * dx + rising_rate * hx - falling_rate * kx, rho_dot * dy + rising_rate * hy - falling_rate * ky,
-             rho_dot * dz + rising_rate * hz - falling_rate * kz],
-        )
-
-    @functools.cached_property
-    def _default_com_list(self) -> list:
-        return self._default_com_constants.tolist()
+        com, com_dot = self.references_into(t, np.empty((5, 3)), com0)[3:].tolist()
+        return com, com_dot
 
     # ----------------------------------------------------------------------------- matrices (20)-(23)
     @functools.cached_property

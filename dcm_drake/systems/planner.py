@@ -60,6 +60,7 @@ class DcmPlanner(LeafSystem):
             raise ValueError(f"start_time_s must be finite, got {start_time_s}")
         self._plan, self._swing = plan, swing or SwingParams()
         self._period, self._start_time_s = float(period), float(start_time_s)
+        self._references = np.empty((5, 3))  # scratch: vrp, dcm, dcm_dot, com, com_dot of a tick
         # Per contact phase: what stays constant through the phase (retiming keeps the phases).
         self._phase_outputs = [self._constant_outputs(phase) for phase in plan.contact_schedule]
         # For each single support: the indices (in plan.footsteps; -1: an initial foot) of the
@@ -118,16 +119,17 @@ class DcmPlanner(LeafSystem):
         return {name: np.array(value, dtype=float) for name, value in zip(OUTPUT_SIZES, values)}
 
     def _sample(self, time, offsets, plan):
-        """:meth:`sample` as lists of Python floats, in the order of ``OUTPUT_SIZES`` (the update's
-        path: on floats, per coordinate, several times cheaper than numpy calls on tiny arrays), for
-        ``offsets`` as a list of 3-lists; and the contact phase's index and its swing's moved
-        ``(start, target)`` (None in double support), for the update's swing replanning."""
+        """:meth:`sample`'s values in the order of ``OUTPUT_SIZES`` (the update's path): the five
+        references as rows of a scratch array (one compiled call, valid until the next call), the
+        rest as lists of Python floats (per coordinate, several times cheaper than numpy calls on
+        tiny arrays), for ``offsets`` as a list of 3-lists; and the contact phase's index and its
+        swing's moved ``(start, target)`` (None in double support), for the update's swing
+        replanning."""
         t = float(time) - self._start_time_s
         swing = None
         plan = plan or self._plan
         trajectory = plan.trajectory
-        vrp, dcm, dcm_dot = trajectory.evaluate_floats(t)
-        com, com_dot = trajectory.com_and_velocity_floats(t)
+        vrp, dcm, dcm_dot, com, com_dot = trajectory.references_into(t, self._references)  # (rows: views)
         index = plan.contact_phase_index(t)
         phase, constant = plan.contact_schedule[index], self._phase_outputs[index]
         foot_refs, foot_targets, progress = constant["foot_refs"][:], constant["foot_targets"], 0.0
@@ -175,7 +177,7 @@ class DcmPlanner(LeafSystem):
             self._replan_swing(plan, next_tick - self._start_time_s, index, swing, values[_FOOT_REFS], discrete_state)
         # set_value: one call into Drake a group; from an array, as converting a list costs more.
         for group, value in zip(self._state_groups, values):
-            discrete_state.set_value(group, np.array(value))
+            discrete_state.set_value(group, value if isinstance(value, np.ndarray) else np.array(value))
 
     def _replan_swing(self, plan, t, index, swing, foot_refs, discrete_state):
         """Moves the swing foot horizontally towards its (moving) target without a jump.
