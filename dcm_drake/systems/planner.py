@@ -96,15 +96,18 @@ class DcmPlanner(LeafSystem):
         return self._plan
 
     def _constant_outputs(self, phase):
-        """Outputs constant through a contact phase, as lists of floats: contact state, foot
-        targets, and the references of the feet in contact (standing still where they stand)."""
+        """Outputs constant through a contact phase: the contact state (an array), the foot targets
+        and the references of the feet in contact (standing still where they stand), as lists of
+        floats."""
         feet = self._plan.feet_at(phase.start_s)
         refs = [0.0] * 20
         for i, side in enumerate(SIDES):
             (x, y, z, yaw), offset = feet[side].pose, 10 * i
             refs[offset : offset + 3], refs[offset + 9] = (x, y, z), yaw
+        contact_state = np.array([float(phase.in_contact(side)) for side in SIDES])
+        contact_state.setflags(write=False)  # (an array: the update hands it to Drake as it is)
         return {
-            "contact_state": [float(phase.in_contact(side)) for side in SIDES],
+            "contact_state": contact_state,
             "foot_targets": [value for side in SIDES for value in feet[side].pose],
             "foot_refs": refs,
         }

@@ -290,7 +290,7 @@ class WholeBodyController(LeafSystem):
         self._task_w = np.zeros(n_task)
         self._task_w[0:3] = p.pelvis_weight
         self._task_w[3:self._feet_row0] = p.torso_weight
-        self._h, self._tau_clipped = np.zeros(nv), np.zeros(nu)
+        self._h, self._tau_clipped, self._negative_tau_limits = np.zeros(nv), np.zeros(nu), -self._tau_limits
         self._zero3 = np.zeros(3)
         self._rpy_cached, self._R_des = None, None
         # Per foot: its level sole at the yaw of its swing reference (set when it swings).
@@ -366,7 +366,7 @@ class WholeBodyController(LeafSystem):
         self.last_result = result
         if result is not None and result.success:  # (success: finite torques and forces)
             # Safety only: the QP already keeps |tau| <= torque_limit_fraction * limit.
-            tau = np.maximum(result.tau, -self._tau_limits, out=self._tau_clipped)
+            tau = np.maximum(result.tau, self._negative_tau_limits, out=self._tau_clipped)
             discrete_state.set_value(self._tau_index, np.minimum(tau, self._tau_limits, out=tau))
             discrete_state.set_value(self._force_index, result.force_sum)
         else:
