@@ -372,8 +372,8 @@ class DcmTrajectory:
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(vrp, dcm, dcm_dot)`` at one time: the three calls a 1 kHz control loop makes, sharing
         one phase lookup (the same values as :meth:`vrp`, :meth:`dcm`, :meth:`dcm_dot`)."""
-        vrp, dcm, dcm_dot = self.evaluate_floats(t)
-        return np.array(vrp), np.array(dcm), np.array(dcm_dot)
+        vrp, dcm, dcm_dot = self.references_into(t, np.empty((5, 3)), with_com=False)[:3]
+        return vrp, dcm, dcm_dot
 
     def evaluate_floats(self, t) -> tuple[list, list, list]:
         """:meth:`evaluate` as lists of Python floats (for callers that go on on floats)."""
