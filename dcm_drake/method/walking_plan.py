@@ -28,7 +28,6 @@ import numpy as np
 from dcm_drake.method import kernels
 from dcm_drake.method.interpolation import check_order, phase_polynomials
 from dcm_drake.method.preview import DcmTrajectory, PhaseTable
-from dcm_drake.method.transitions import solve_d2_flat
 
 GRAVITY = 9.81
 SIDES = ("left", "right")

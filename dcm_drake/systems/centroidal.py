@@ -91,7 +91,7 @@ class CentroidalStateEstimator(LeafSystem):
     """Centroidal quantities of the robot, computed from the full plant state (direct feedthrough).
 
     Args:
-        plant: the finalised MultibodyPlant (queried through this system's own plant context).
+        plant: the finalised MultibodyPlant (the model the CoM is computed with).
         b: DCM time constant [s], for ``xi = x + b xdot`` (1).
         kinematics: a :class:`MeasuredKinematics` of ``plant`` to share with other systems
             (default: its own); every output port reads the CoM and its velocity from it.

@@ -5,8 +5,8 @@ VRP command into joint torques (Englsberger et al. IROS 2017, Sec. II: the desir
 Each tick it reads the plant state, evaluates its own model there (mass matrix, bias, gravity,
 contact-point and sole Jacobians, bias accelerations: one call of the compiled rigid-body tree,
 shared with the estimator through :class:`~dcm_drake.systems.centroidal.MeasuredKinematics`),
-assembles the QP of :mod:`dcm_drake.control.qp` and solves it with DAQP (warm-started from the
-previous active set).
+assembles the QP of :mod:`dcm_drake.control.qp` and solves it on the previous tick's active set
+while that stays optimal, else with DAQP (warm-started from its last active set).
 The torques are held in discrete state, i.e. they reach the plant one tick after the state they
 were computed from.
 """
@@ -126,7 +126,7 @@ class WholeBodyController(LeafSystem):
 
     Args:
         plant: the finalised MultibodyPlant holding the humanoid (the diagram's own plant is
-            fine: the controller makes its own context for queries).
+            fine: the controller evaluates its own model of it, see ``kinematics``).
         params: gains and weights, see :class:`WholeBodyControllerParams`.
         robot: the robot's :class:`~dcm_drake.robot.RobotInfo` (names, contact points, standing
             pose, posture weights); default: the built-in humanoid.
@@ -303,7 +303,7 @@ class WholeBodyController(LeafSystem):
         self._force_gain, self._weight_force = self._mass / params.b**2, -self._mass * self._g_vec
         #: Last QP result (diagnostics; not part of the Drake state).
         self.last_result = None
-        #: Set to a list to collect per-tick (queries, assembly, solve) times [s].
+        #: Set to a list to collect per-tick (model and task rows, assembly, solve) times [s].
         self.timings = None
 
         self._state_port = self.DeclareVectorInputPort("plant_state", nq + nv)
@@ -408,7 +408,7 @@ class WholeBodyController(LeafSystem):
                 np.asarray(X_BF.translation(), dtype=float))
 
     def solve_qp(self, x, vrp_cmd, perturbation, contact, foot_refs, rpy_ref):
-        """Runs the plant queries and one QP solve (what an update does); returns a QpResult.
+        """Evaluates the model and solves one QP (what an update does); returns a QpResult.
 
         ``contact`` is a bool sequence [left, right]; the other arguments are the input ports'
         values."""
