@@ -146,9 +146,14 @@ class MomentumObserver:
         return f_hat, propagate_momentum(p_hat, known_force, f_hat, self.dt)
 
 
+def reference_shift_factor(mass: float, b: float) -> float:
+    """``-b^2 / m`` [m/N] of (47)-(49): the references' offset per newton of estimated force."""
+    return -(_positive("b", b) ** 2 / _positive("mass", mass))
+
+
 def reference_shift(f_hat, mass: float, b: float) -> np.ndarray:
     """``-(b^2 / m) F_hat`` [m] (47)-(49): the offset of every reference for the estimated force."""
-    return -(_positive("b", b) ** 2 / _positive("mass", mass)) * np.asarray(f_hat, dtype=float)
+    return reference_shift_factor(mass, b) * np.asarray(f_hat, dtype=float)
 
 
 def shift_reference(reference, f_hat, mass: float, b: float) -> np.ndarray:

@@ -22,6 +22,17 @@ def check_gain(k_xi) -> np.ndarray:
     return k
 
 
+def tracking_gain(k_xi, b: float) -> np.ndarray:
+    """``I + K_xi b`` of (24), per axis (a diagonal matrix as its diagonal)."""
+    return 1.0 + np.asarray(k_xi) * b
+
+
+def commanded_vrp(vrp_ref, dcm_ref, dcm, gain) -> np.ndarray:
+    """Commanded VRP of (24) [m] for the measured DCM ``dcm``, the references and the
+    :func:`tracking_gain` ``gain`` (a 1 kHz loop computes the gain once)."""
+    return np.asarray(vrp_ref) + gain * (np.asarray(dcm) - np.asarray(dcm_ref))
+
+
 def dcm_tracking_law(vrp_ref, dcm_ref, dcm, k_xi, b: float) -> np.ndarray:
     """Commanded VRP of (24) [m] for the measured DCM ``dcm`` and the references."""
-    return np.asarray(vrp_ref) + (1.0 + np.asarray(k_xi) * b) * (np.asarray(dcm) - np.asarray(dcm_ref))
+    return commanded_vrp(vrp_ref, dcm_ref, dcm, tracking_gain(k_xi, b))

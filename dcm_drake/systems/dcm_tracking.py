@@ -7,8 +7,8 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from dcm_drake.method.observer import shift_references
-from dcm_drake.method.tracking import check_gain, dcm_tracking_law
+from dcm_drake.method.observer import reference_shift_factor
+from dcm_drake.method.tracking import check_gain, commanded_vrp, tracking_gain
 
 
 class DcmTrackingController(LeafSystem):
@@ -38,15 +38,19 @@ class DcmTrackingController(LeafSystem):
         if len(shift_axes) != 3:
             raise ValueError(f"shift_axes must be 3 flags (x, y, z), got {shift_axes}")
         self._shift_mask = np.array([float(bool(a)) for a in shift_axes])
+        # (24)'s gain and (47)-(49)'s factor, computed once (the port's calculation runs every tick).
+        self._gain = tracking_gain(self._k, self._b)
+        self._shift_factor = None if mass is None else reference_shift_factor(mass, self._b)
         self._ports = [self.DeclareVectorInputPort(name, 3) for name in ("dcm_ref", "vrp_ref", "dcm")]
         self._force = self.DeclareVectorInputPort("perturbation_force", 3)
         self.DeclareVectorOutputPort("vrp_cmd", 3, self._calc)
 
     def _calc(self, context, output):
-        dcm_ref, vrp_ref, dcm = (port.Eval(context) for port in self._ports)
+        dcm_ref_port, vrp_ref_port, dcm_port = self._ports
+        dcm_ref, vrp_ref, dcm = dcm_ref_port.Eval(context), vrp_ref_port.Eval(context), dcm_port.Eval(context)
         if self._force.HasValue(context):
             if self._mass is None:
                 raise ValueError("perturbation_force is connected: construct with the robot's mass")
-            force = self._shift_mask * self._force.Eval(context)
-            vrp_ref, dcm_ref = shift_references(vrp_ref, dcm_ref, force, self._mass, self._b)
-        output.SetFromVector(dcm_tracking_law(vrp_ref, dcm_ref, dcm, self._k, self._b))
+            shift = self._shift_factor * (self._shift_mask * self._force.Eval(context))  # (47)-(49)
+            vrp_ref, dcm_ref = vrp_ref + shift, dcm_ref + shift
+        output.SetFromVector(commanded_vrp(vrp_ref, dcm_ref, dcm, self._gain))
