@@ -63,6 +63,7 @@ class DisturbanceObserver(LeafSystem):
         self._f_index = self.DeclareDiscreteState(BasicVector(np.zeros(3)))
         # p_hat and the tick bookkeeping in one group: one read and one write a tick.
         self._p_index = self.DeclareDiscreteState(BasicVector(np.zeros(5)))
+        self._held = np.zeros(5)
         self.DeclareStateOutputPort("perturbation_force", self._f_index)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialise)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._tick)
@@ -85,7 +86,9 @@ class DisturbanceObserver(LeafSystem):
 
     def _store(self, discrete_state, f_hat, p_hat, t):
         discrete_state.set_value(self._f_index, f_hat)
-        discrete_state.set_value(self._p_index, np.array([p_hat[0], p_hat[1], p_hat[2], 1.0, t]))
+        held = self._held  # (scratch: set_value copies it)
+        held[:3], held[3], held[4] = p_hat, 1.0, t
+        discrete_state.set_value(self._p_index, held)
 
     def _initialise(self, context, discrete_state):
         p_hat = initial_momentum(self._mass, self._velocity.Eval(context))
