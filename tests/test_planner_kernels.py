@@ -92,3 +92,48 @@ def test_the_plan_arrays_the_kernels_write_are_read_only():
     trajectory = plan.trajectory
     for array in (plan.footsteps[0].position, trajectory.dcm_phase_start, trajectory.dcm_phase_end):
         assert not array.flags.writeable
+
+
+def _swing_on_floats(start, target, duration, t, apex, lift, land):
+    """The swing reference as swing_reference_floats computed it on Python floats (the smoothsteps
+    of dcm_drake.method.swing, inlined)."""
+    def quintic(s):
+        s = min(max(s, 0.0), 1.0)
+        return s * s * s * (10.0 + s * (-15.0 + 6.0 * s)), 30.0 * s * s * (1.0 - s) * (1.0 - s), 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s)
+
+    travel_start, travel_end = lift, duration - lift - land
+    t = min(max(t, 0.0), duration)
+    travel_time = travel_end - travel_start
+    q, dq, ddq = quintic((t - travel_start) / travel_time)
+    dq, ddq = dq / travel_time, ddq / travel_time**2
+    d = [b - a for a, b in zip(start[:3], target[:3])]
+    p, v, a = [s + q * e for s, e in zip(start, d)], [dq * e for e in d], [ddq * e for e in d]
+    z0, z1 = start[2], target[2]
+    if lift > 0.0:
+        top = max(z0, z1) + apex
+        if t < lift:
+            h, dh, ddh = quintic(t / lift)
+            base, rise = z0, top - z0
+        else:
+            h, dh, ddh = quintic((duration - t) / lift)
+            base, rise, dh = z1, top - z1, -dh
+        p[2], v[2], a[2] = base + rise * h, rise * dh / lift, rise * ddh / lift**2
+    else:
+        s = min(max(t / duration, 0.0), 1.0)
+        u = 1.0 - s
+        p[2] += apex * (64.0 * s**3 * u**3)
+        v[2] += apex * (192.0 * s * s * u * u * (u - s)) / duration
+        a[2] += apex * (384.0 * s * u * (u * u - 3.0 * s * u + s * s)) / duration**2
+    return p, v, a, start[3] + q * math.remainder(target[3] - start[3], math.tau)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.floats(-1.0, 1.0), min_size=8, max_size=8), st.sampled_from([0.0, 0.05, 0.1]),
+       st.sampled_from([0.0, 0.05]), st.floats(0.0, 0.15), st.floats(0.3, 1.5), st.floats(-0.1, 1.6))
+def test_swing_at_is_the_float_swing(poses, lift, land, apex, duration, t):
+    from dcm_drake.method.swing import SwingParams, swing_reference_floats
+    start, target = poses[:4], poses[4:]
+    if poses[0] > 0.5:
+        target[2] = start[2]  # level steps too
+    assert swing_reference_floats(start, target, duration, t, SwingParams(apex, lift, land)) == _swing_on_floats(
+        start, target, duration, t, apex, lift, land)

@@ -230,6 +230,54 @@ def references_at(t, starts, durations, kinds, polynomials, decay, v0, dv, c, K,
         out[4, i] = rho_dot * dv[phi, i] + rising_rate * half_c - falling_rate * K[phi, i]
 
 
+@numba.njit(float64(float64), cache=True)
+def _unit_clamp(s):
+    """``min(max(s, 0.0), 1.0)``, as Python's min and max compare."""
+    s = 0.0 if 0.0 > s else s
+    return 1.0 if 1.0 < s else s
+
+
+@numba.njit(float64(VEC_IN, VEC_IN, float64, float64, float64, float64, float64, float64, float64, float64,
+                    float64, float64, MAT), cache=True)
+def swing_at(start, target, duration, t, lift, apex, travel_start, travel_time, travel_time_2, lift_2, duration_2,
+             tau, out):
+    """The swing reference of :func:`~dcm_drake.method.swing.swing_reference_floats` (as it was on
+    Python floats, operation for operation: ``tests/test_planner_kernels.py``): the sole's
+    position, velocity and acceleration into the rows of ``out``; returns its yaw.
+    ``travel_time_2``, ``lift_2``, ``duration_2``: the squares (by Python's ``**``, which is libm's
+    ``pow``, as its callers compute them); ``tau``: ``math.tau``."""
+    t = 0.0 if 0.0 > t else t  # min(max(t, 0.0), duration)
+    t = duration if duration < t else t
+    q_s = _unit_clamp((t - travel_start) / travel_time)  # the travel's smoothstep 10 s^3 - 15 s^4 + 6 s^5
+    q = q_s * q_s * q_s * (10.0 + q_s * (-15.0 + 6.0 * q_s))
+    dq = 30.0 * q_s * q_s * (1.0 - q_s) * (1.0 - q_s) / travel_time
+    ddq = 60.0 * q_s * (1.0 - q_s) * (1.0 - 2.0 * q_s) / travel_time_2
+    for i in range(3):
+        d = target[i] - start[i]
+        out[0, i], out[1, i], out[2, i] = start[i] + q * d, dq * d, ddq * d
+    z0, z1 = start[2], target[2]
+    if lift > 0.0:
+        top = (z1 if z1 > z0 else z0) + apex  # (max(z0, z1))
+        s = _unit_clamp(t / lift if t < lift else (duration - t) / lift)
+        h, dh, ddh = (s * s * s * (10.0 + s * (-15.0 + 6.0 * s)), 30.0 * s * s * (1.0 - s) * (1.0 - s),
+                      60.0 * s * (1.0 - s) * (1.0 - 2.0 * s))
+        if t < lift:
+            base, rise = z0, top - z0
+        else:
+            base, rise, dh = z1, top - z1, -dh
+        out[0, 2], out[1, 2], out[2, 2] = base + rise * h, rise * dh / lift, rise * ddh / lift_2
+    else:
+        s = _unit_clamp(t / duration)  # the arc 64 s^3 (1 - s)^3 (peak 1 at s = 1/2)
+        u = 1.0 - s
+        h = 64.0 * math.pow(s, 3.0) * math.pow(u, 3.0)
+        dh = 192.0 * s * s * u * u * (u - s)
+        ddh = 384.0 * s * u * (u * u - 3.0 * s * u + s * s)
+        out[0, 2] += apex * h
+        out[1, 2] += apex * dh / duration
+        out[2, 2] += apex * ddh / duration_2
+    return start[3] + q * remainder(target[3] - start[3], tau)
+
+
 @numba.njit(void(VEC_IN, MAT_IN, MAT_IN, MAT_IN, MAT_IN, VEC_IN, IDX, VEC_IN, MAT), cache=True)
 def com_phase_constants(com0, v0, dv, c, rho, decay, kinds, durations, K):
     """The CoM solution's constants ``K`` (n_phi + 1, 3) propagated from ``com0`` through the phases

@@ -22,26 +22,7 @@ import math
 
 import numpy as np
 
-
-def _quintic(s: float) -> tuple[float, float, float]:
-    """Smoothstep 10 s^3 - 15 s^4 + 6 s^5 on [0, 1] and its first two derivatives (in s)."""
-    s = min(max(s, 0.0), 1.0)
-    return (
-        s * s * s * (10.0 + s * (-15.0 + 6.0 * s)),
-        30.0 * s * s * (1.0 - s) * (1.0 - s),
-        60.0 * s * (1.0 - s) * (1.0 - 2.0 * s),
-    )
-
-
-def _bump(s: float) -> tuple[float, float, float]:
-    """64 s^3 (1 - s)^3 on [0, 1] (peak 1 at s = 1/2, flat to second order at both ends), derivatives."""
-    s = min(max(s, 0.0), 1.0)
-    u = 1.0 - s
-    return (
-        64.0 * s**3 * u**3,
-        192.0 * s * s * u * u * (u - s),
-        384.0 * s * u * (u * u - 3.0 * s * u + s * s),
-    )
+from dcm_drake.method import kernels
 
 
 @dataclasses.dataclass
@@ -90,38 +71,19 @@ def swing_reference(start, target, duration: float, t: float, params: SwingParam
 
 
 def swing_reference_floats(start: list, target: list, duration: float, t: float, params: SwingParams):
-    """:func:`swing_reference` for poses given as lists of Python floats, returning lists: on
-    floats, per coordinate, it is several times cheaper than numpy calls on 3-vectors (the
-    planner's path, every tick)."""
+    """:func:`swing_reference` for poses given as lists of Python floats, returning lists (the
+    planner's path, every tick): one compiled call, ``kernels.swing_at`` (the smoothstep
+    ``10 s^3 - 15 s^4 + 6 s^5`` of the travel and of a vertical lift, the arc ``64 s^3 (1 - s)^3``
+    without one)."""
     if not duration > 0.0:
         raise ValueError(f"swing duration must be positive, got {duration}")
-    lift = params.lift_s
     travel_start, travel_end = params.travel_window(duration)
-    t = min(max(float(t), 0.0), duration)
-    travel_time = travel_end - travel_start
-    q, dq, ddq = _quintic((t - travel_start) / travel_time)
-    dq, ddq = dq / travel_time, ddq / travel_time**2
-    (x0, y0, z0), (x1, y1, z1) = start[:3], target[:3]  # (unpacked: cheaper than loops)
-    dx, dy, dz = x1 - x0, y1 - y0, z1 - z0
-    position = [x0 + q * dx, y0 + q * dy, z0 + q * dz]
-    velocity, acceleration = [dq * dx, dq * dy, dq * dz], [ddq * dx, ddq * dy, ddq * dz]
-    if lift > 0.0:
-        # Vertical: rise from z0 to the top, stay, lower to zT; horizontal: only at the top.
-        top = max(z0, z1) + params.apex_height_m
-        if t < lift:
-            h, dh, ddh = _quintic(t / lift)
-            base, rise = z0, top - z0
-        else:
-            h, dh, ddh = _quintic((duration - t) / lift)
-            base, rise, dh = z1, top - z1, -dh
-        position[2], velocity[2], acceleration[2] = base + rise * h, rise * dh / lift, rise * ddh / lift**2
-    else:
-        h, dh, ddh = _bump(t / duration)
-        position[2] += params.apex_height_m * h
-        velocity[2] += params.apex_height_m * dh / duration
-        acceleration[2] += params.apex_height_m * ddh / duration**2
-    yaw_change = math.remainder(target[3] - start[3], math.tau)
-    return position, velocity, acceleration, start[3] + q * yaw_change
+    travel_time, out = travel_end - travel_start, np.empty((3, 3))
+    yaw = kernels.swing_at(np.asarray(start, dtype=float), np.asarray(target, dtype=float), duration, float(t),
+                           params.lift_s, params.apex_height_m, travel_start, travel_time, travel_time**2,
+                           params.lift_s**2, duration**2, math.tau, out)
+    position, velocity, acceleration = out.tolist()
+    return position, velocity, acceleration, yaw
 
 
 def quintic_to_rest(p0, v0, a0, p1, duration: float) -> np.ndarray:
