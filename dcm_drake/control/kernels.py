@@ -265,6 +265,16 @@ def _forward_in_place(L, b, n):
         b[i] = value / L[i, i]
 
 
+@numba.njit(void(MAT_IN, VEC, int64), cache=True)
+def _backward_in_place(L, b, n):
+    """``b = L^-T b`` for the lower triangle of the leading ``n x n`` block of ``L``."""
+    for i in range(n - 1, -1, -1):
+        value = b[i]
+        for k in range(i + 1, n):
+            value -= L[k, i] * b[k]
+        b[i] = value / L[i, i]
+
+
 @numba.njit(boolean(MAT_IN, VEC_IN, MAT_IN, VEC_IN, VEC_IN, IDX, BOOL_IN,
                     float64, float64, VEC, MAT, MAT, MAT, VEC), cache=True)
 def solve_on_active_set(H, g, A, bu, bl, active, at_upper, primal_tol, dual_tol, z, L, Y, S, lam) -> bool:
@@ -311,12 +321,8 @@ def solve_on_active_set(H, g, A, bu, bl, active, at_upper, primal_tol, dual_tol,
         lam[a] = -value
     if not _cholesky_in_place(S, m):
         return False
-    _forward_in_place(S, lam, m)
-    for i in range(m - 1, -1, -1):  # lam = S^-T (S^-1 rhs)
-        value = lam[i]
-        for k in range(i + 1, m):
-            value -= S[k, i] * lam[k]
-        lam[i] = value / S[i, i]
+    _forward_in_place(S, lam, m)  # lam = S^-T (S^-1 rhs)
+    _backward_in_place(S, lam, m)
     for a in range(m):
         if (at_upper[a] and lam[a] < -dual_tol) or (not at_upper[a] and lam[a] > dual_tol):
             return False
@@ -325,11 +331,7 @@ def solve_on_active_set(H, g, A, bu, bl, active, at_upper, primal_tol, dual_tol,
         for a in range(m):
             value += Y[i, a] * lam[a]
         z[i] = value
-    for i in range(nz - 1, -1, -1):
-        value = z[i]
-        for k in range(i + 1, nz):
-            value -= L[k, i] * z[k]
-        z[i] = value / L[i, i]
+    _backward_in_place(L, z, nz)
     for i in range(nz):
         z[i] = -z[i]
     for k in range(bu.shape[0]):  # every constraint holds (the active ones exactly, to rounding)

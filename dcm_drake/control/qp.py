@@ -356,8 +356,6 @@ class WholeBodyQp:
         else:
             z, exitflag, iterations = self._solve_with_daqp(c)
         self.t_solve = time.perf_counter() - t1
-        if exitflag < 0 and iterations < 0:  # (setup or update refused the data)
-            return self._failed(exitflag)
         forces, vdot, tau, force_sum = np.empty(self.nf), np.empty(self.nv), np.empty(self.n_act), np.empty(3)
         if exitflag <= 0 or not recover_solution(z, c.T_ext, c.u, c.o, c.f_index, c.A_tau, c.tau_offset,
                                                  forces, vdot, tau, force_sum):
@@ -368,7 +366,7 @@ class WholeBodyQp:
 
     def _solve_with_daqp(self, c: _Configuration):
         """``(z, exitflag, iterations)`` of DAQP on configuration ``c``'s problem (warm-started from
-        its workspace's last active set); iterations -1 if DAQP refused the data."""
+        its workspace's last active set); ``(None, flag < 0, 0)`` if DAQP refused the data."""
         model = c.model
         if c.needs_setup:
             model.settings = {"iter_limit": self.max_iterations}
@@ -378,7 +376,7 @@ class WholeBodyQp:
             flag = model.update(H=c.H, f=c.g, A=c.A, bupper=c.bu, blower=c.bl)
         if flag < 0:
             c.needs_setup = True
-            return None, int(flag), -1
+            return None, int(flag), 0
         z, _, exitflag, info = model.solve()
         if exitflag > 0:
             c.remember_active_set(info["lam"])

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
-from numba.types import float64, void
+from numba.types import float64, int64, void
 
 from dcm_drake._numba import BOOL_IN, IDX, MASK, MAT, MAT_IN, TEN, TEN_IN, VEC, VEC_IN
 
@@ -165,6 +165,28 @@ def _axis_rotation_into(R_WF, k, angle, R_WM):
             R_WM[i, j] = R_WF[i, 0] * R_FM[0, j] + R_WF[i, 1] * R_FM[1, j] + R_WF[i, 2] * R_FM[2, j]
 
 
+@numba.njit(void(MAT_IN, VEC_IN, VEC_IN, VEC), cache=True)
+def _in_world(R_WB, p_WB, p_B, out):
+    """``out = p_WB + R_WB p_B``: a point given in a body's frame, in world."""
+    for r in range(3):
+        out[r] = p_WB[r] + R_WB[r, 0] * p_B[0] + R_WB[r, 1] * p_B[1] + R_WB[r, 2] * p_B[2]
+
+
+@numba.njit(void(MAT_IN, BOOL_IN, VEC_IN, MAT, int64), cache=True)
+def _translational_rows(S, support, p, J, row):
+    """Rows ``row .. row + 2`` of ``J``: the translational velocity Jacobian (world) of the world
+    point ``p`` on a body whose path to the world has the velocities ``support``: columns
+    ``S_lin + S_ang x p``, zero for the other velocities."""
+    for j in range(S.shape[0]):
+        if not support[j]:
+            J[row, j] = J[row + 1, j] = J[row + 2, j] = 0.0
+            continue
+        s = S[j]
+        J[row, j] = s[3] + s[1] * p[2] - s[2] * p[1]
+        J[row + 1, j] = s[4] + s[2] * p[0] - s[0] * p[2]
+        J[row + 2, j] = s[5] + s[0] * p[1] - s[1] * p[0]
+
+
 # ---------------------------------------------------------------------------------------------
 # The tree at one state.
 
@@ -241,11 +263,10 @@ def evaluate_tree(parent, joint_type, q_start, v_start, R_PF, p_PF, axis, R_MB, 
         for r in range(3):  # the body frame: X_WB = X_WM X_MB
             for c in range(3):
                 R[i, r, c] = R_WM[r, 0] * R_MB[i, 0, c] + R_WM[r, 1] * R_MB[i, 1, c] + R_WM[r, 2] * R_MB[i, 2, c]
-            p[i, r] = p_WM[r] + R_WM[r, 0] * p_MB[i, 0] + R_WM[r, 1] * p_MB[i, 1] + R_WM[r, 2] * p_MB[i, 2]
+        _in_world(R_WM, p_WM, p_MB[i], p[i])
         # The body's spatial inertia in ground coordinates: I_O = R I_cm R^T + m (|c|^2 1 - c c^T).
         m = mass[i]
-        for r in range(3):
-            c_W[r] = p[i, r] + R[i, r, 0] * com_B[i, 0] + R[i, r, 1] * com_B[i, 1] + R[i, r, 2] * com_B[i, 2]
+        _in_world(R[i], p[i], com_B[i], c_W)
         c2 = c_W[0] ** 2 + c_W[1] ** 2 + c_W[2] ** 2
         for r in range(3):
             for c in range(3):
@@ -311,20 +332,10 @@ def point_jacobians(S, support, R_WB, p_WB, points_B, J):
     """``J`` (3 k, nv): the translational velocity Jacobians (world) of the ``k`` points
     ``points_B`` (3, k, in the body frame) of a body at ``(R_WB, p_WB)`` whose path to the world
     has the velocities ``support``: columns ``S_lin + S_ang x p``."""
-    nv = S.shape[0]
     p = np.empty(3)
     for a in range(points_B.shape[1]):
-        for r in range(3):
-            p[r] = p_WB[r] + R_WB[r, 0] * points_B[0, a] + R_WB[r, 1] * points_B[1, a] + R_WB[r, 2] * points_B[2, a]
-        for j in range(nv):
-            row = 3 * a
-            if not support[j]:
-                J[row, j] = J[row + 1, j] = J[row + 2, j] = 0.0
-                continue
-            s = S[j]
-            J[row, j] = s[3] + s[1] * p[2] - s[2] * p[1]
-            J[row + 1, j] = s[4] + s[2] * p[0] - s[0] * p[2]
-            J[row + 2, j] = s[5] + s[0] * p[1] - s[1] * p[0]
+        _in_world(R_WB, p_WB, points_B[:, a], p)
+        _translational_rows(S, support, p, J, 3 * a)
 
 
 @numba.njit(void(MAT_IN, BOOL_IN, MAT_IN, VEC_IN, VEC_IN, VEC_IN, VEC_IN, MAT, VEC, VEC), cache=True)
@@ -334,18 +345,11 @@ def frame_jacobian_and_bias(S, support, R_WB, p_WB, V, A_bias, p_BF, J, bias, p)
     ``vdot = 0``) and origin ``p`` (world), for a frame at ``p_BF`` on a body at ``(R_WB, p_WB)``
     with ground-coordinate velocity ``V`` and bias ``A_bias``."""
     w, v_P = V[0:3], np.empty(3)
-    for r in range(3):
-        p[r] = p_WB[r] + R_WB[r, 0] * p_BF[0] + R_WB[r, 1] * p_BF[1] + R_WB[r, 2] * p_BF[2]
+    _in_world(R_WB, p_WB, p_BF, p)
     for j in range(S.shape[0]):
-        if not support[j]:
-            for r in range(6):
-                J[r, j] = 0.0
-            continue
-        s = S[j]
-        J[0, j], J[1, j], J[2, j] = s[0], s[1], s[2]
-        J[3, j] = s[3] + s[1] * p[2] - s[2] * p[1]
-        J[4, j] = s[4] + s[2] * p[0] - s[0] * p[2]
-        J[5, j] = s[5] + s[0] * p[1] - s[1] * p[0]
+        for r in range(3):
+            J[r, j] = S[j, r] if support[j] else 0.0
+    _translational_rows(S, support, p, J, 3)
     # The point's velocity and classical acceleration from the ground-coordinate fields:
     # v_P = v_O + w x p, a_P = a_O + alpha x p + w x v_P.
     _cross_into(w, p, v_P)
