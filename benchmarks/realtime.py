@@ -7,8 +7,12 @@ simulated second and both ratios to the baseline: on a machine shared with other
 wall clock also counts the waits for a core, so the CPU-time ratio is the steadier one (on an idle
 machine the two agree). Then the cost per 1 ms tick of each subsystem (CPU time of its Python
 callbacks, less the upstream calculations they trigger; ``_system_timers``), and what is left:
-the plant, SceneGraph and Drake's framework in C++. The timers (about a microsecond a callback)
-are in every diagram of the run, so the ratios include them.
+the plant, SceneGraph and Drake's framework in C++.
+
+The timers cost about a microsecond a callback, 4 % of a tick in all (measured), so they are
+not in the diagrams the ratios time: each scenario is built twice, before the timers are
+installed (for the times and ratios) and after (for the per-tick breakdown, run in the same
+rounds; its own ratio is printed beside it as "timed").
 
     python benchmarks/realtime.py [--robot humanoid] [--seconds 2] [--repeats 3]
         [--scenarios stand walk_forward walk_push_lateral]
@@ -55,13 +59,18 @@ def main():
     parser.add_argument("--scenarios", nargs="+", default=["stand", "walk_forward", "walk_push_lateral"])
     parser.add_argument("--robot", default="humanoid", help="built-in robot name or description YAML")
     args = parser.parse_args()
-    _system_timers.install()
-
     pd, plant, _, q0 = pd_standing_diagram(args.robot)
-    diagrams = {name: build_walking_diagram(load_scenario(name, robot=args.robot)) for name in args.scenarios}
+
+    def build_all():
+        return {name: build_walking_diagram(load_scenario(name, robot=args.robot)) for name in args.scenarios}
+
+    diagrams = build_all()  # (no timers: the times and ratios)
+    _system_timers.install()
+    timed_diagrams = build_all()  # (timers: the per-tick breakdown)
     # Rounds of (baseline, scenario, scenario, ...): the machine's speed drifts (other processes),
     # so each quantity is the median over rounds and each ratio is taken within a round.
     costs = {name: [] for name in ["baseline", *args.scenarios]}
+    timed_costs = {name: [] for name in args.scenarios}
     per_tick = {name: {} for name in args.scenarios}
     ticks = args.seconds / CONTROL_PERIOD
     for _ in range(args.repeats):
@@ -69,8 +78,10 @@ def main():
             pd, args.seconds, lambda ctx: plant.SetPositions(plant.GetMyContextFromRoot(ctx), q0)))
         for name, diagram in diagrams.items():
             costs[name].append(costs_per_sim_second(diagram, args.seconds))
+        for name, diagram in timed_diagrams.items():
+            timed_costs[name].append(costs_per_sim_second(diagram, args.seconds))
             seconds = _system_timers.by_name()
-            seconds[PLANT] = costs[name][-1][1] * args.seconds - sum(seconds.values())
+            seconds[PLANT] = timed_costs[name][-1][1] * args.seconds - sum(seconds.values())
             for system, value in seconds.items():
                 per_tick[name].setdefault(system, []).append(value / ticks)
 
@@ -86,9 +97,11 @@ def main():
         wall, cpu = (median(c[i] for c in costs[name]) for i in (0, 1))
         wall_ratio = median(c[0] / b[0] for c, b in zip(costs[name], costs["baseline"]))
         cpu_ratio = median(c[1] / b[1] for c, b in zip(costs[name], costs["baseline"]))
-        print(f"  {name:26s} {wall:6.3f}s  {cpu:6.3f}s   {1 / wall:8.2f}x   {wall_ratio:9.2f}x  {cpu_ratio:8.2f}x")
+        timed_ratio = median(c[1] / b[1] for c, b in zip(timed_costs[name], costs["baseline"]))
+        print(f"  {name:26s} {wall:6.3f}s  {cpu:6.3f}s   {1 / wall:8.2f}x   {wall_ratio:9.2f}x  {cpu_ratio:8.2f}x"
+              f"   (timed: {timed_ratio:.2f}x)")
         parts = sorted(((system, median(v)) for system, v in per_tick[name].items()), key=lambda item: -item[1])
-        print("    per tick [us CPU]: " + ", ".join(f"{n} {s * 1e6:.0f}" for n, s in parts if s > 0.0))
+        print("    per tick, timed [us CPU]: " + ", ".join(f"{n} {s * 1e6:.0f}" for n, s in parts if s > 0.0))
     print(f"  (baseline per tick: {base_cpu * CONTROL_PERIOD * 1e6:.0f} us CPU)")
 
 

@@ -175,3 +175,49 @@ def test_references_into_is_evaluate_and_com_and_velocity(traj):
             assert out.tolist() == [x.tolist() for x in expected]
     with pytest.raises(ValueError, match="NaN"):
         traj.references_into(float("nan"), out)
+
+
+_finite = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False, allow_infinity=False)
+_vec3 = st.lists(_finite, min_size=3, max_size=3).map(np.array)
+
+
+@settings(max_examples=200, deadline=None)
+@given(_vec3, _vec3, _vec3, _vec3, st.floats(1e-4, 1e-2), st.floats(1.0, 200.0),
+       st.one_of(st.floats(0.1, 100.0), st.lists(st.sampled_from([0.0, 5.0, 30.0]), min_size=3, max_size=3)))
+def test_observer_tick_is_the_recursion_bit_for_bit(p_hat, known, f_hat_last, velocity, dt, mass, gain):
+    """The DisturbanceObserver's compiled tick equals (46) then (45) by the numpy functions."""
+    from dcm_drake.method.observer import estimate_perturbation, observer_tick, propagate_momentum
+
+    t_last = 0.25
+    held = np.r_[p_hat, 1.0, t_last]
+    f_hat, held_next = np.empty(3), np.empty(5)
+    gain_per_axis = np.broadcast_to(np.asarray(gain, dtype=float), (3,)).copy()
+    observer_tick(held, known, f_hat_last, velocity, t_last + dt, mass, gain_per_axis, f_hat, held_next)
+    expected_p = propagate_momentum(p_hat, known, f_hat_last, (t_last + dt) - t_last)
+    expected_f = estimate_perturbation(expected_p, velocity, mass, np.asarray(gain, dtype=float))
+    assert f_hat.tobytes() == expected_f.tobytes()
+    assert held_next.tobytes() == np.r_[expected_p, 1.0, t_last + dt].tobytes()
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(_finite, min_size=12, max_size=12), _vec3, _vec3, _vec3, st.floats(1.0, 2000.0),
+       st.booleans())
+def test_bias_and_force_sum_is_the_numpy_form_bit_for_bit(values, perturbation, com, vrp_cmd, force_gain, no_force):
+    """The whole-body controller's compiled h and F_des equal the numpy form (damping, F_hat on the
+    base's linear rows; ``desired_contact_force``'s arithmetic, and subtracting a zero F_hat changes no bit)."""
+    from dcm_drake.control.kernels import bias_and_force_sum
+
+    values = np.array(values)
+    damping, v, model_h = values[:4].copy(), values[4:8].copy(), values[8:].copy()
+    if no_force:
+        perturbation = np.zeros(3)
+    weight_force = np.array([0.0, 0.0, 9.81 * 40.0])
+    h, force = np.empty(4), np.empty(3)
+    bias_and_force_sum(damping, v, model_h, 1, perturbation, com, vrp_cmd, force_gain, weight_force, h, force)
+    expected_h = damping * v + model_h
+    expected_h[1:4] -= perturbation
+    expected_force = force_gain * (com - vrp_cmd) + weight_force
+    if not no_force:
+        expected_force -= perturbation
+    assert h.tobytes() == expected_h.tobytes()
+    assert force.tobytes() == expected_force.tobytes()

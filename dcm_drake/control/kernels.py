@@ -501,3 +501,17 @@ def posture_rows(x, q_index, v_index, q_nominal, kp, kd, q_joints, v_joints, rhs
         q, qd = x[q_index[j]], x[v_index[j]]
         q_joints[j], v_joints[j] = q, qd
         rhs[j] = kp * (q_nominal[j] - q) - kd * qd
+
+
+@numba.njit(void(VEC_IN, VEC_IN, VEC_IN, int64, VEC_IN, VEC_IN, VEC_IN, float64, VEC_IN, VEC, VEC), cache=True)
+def bias_and_force_sum(damping, v, model_h, base_row, perturbation, com, vrp_cmd, force_gain, weight_force, h, force):
+    """The dynamics' ``h = C v - tau_g + D v`` less the perturbation ``F_hat`` on the floating base's
+    linear rows from ``base_row`` on (into ``h``), and the desired contact-force sum
+    ``F_des = (m / b^2)(x - vrp_cmd) - m g_vec - F_hat`` (into ``force``; ``force_gain`` is m / b^2,
+    ``weight_force`` -m g_vec): what
+    :func:`~dcm_drake.method.observer.compensated_contact_force` gives, operation for operation."""
+    for i in range(h.shape[0]):
+        h[i] = damping[i] * v[i] + model_h[i]
+    for k in range(3):
+        h[base_row + k] -= perturbation[k]
+        force[k] = force_gain * (com[k] - vrp_cmd[k]) + weight_force[k] - perturbation[k]

@@ -1,6 +1,6 @@
 """The momentum-based disturbance observer (42)-(46) and its use in the DCM controller (47)-(49).
 
-Pure numpy. The observer compares the measured linear momentum ``m xdot`` with an estimate
+Pure numpy (and one numba kernel, :func:`observer_tick`). The observer compares the measured linear momentum ``m xdot`` with an estimate
 ``p_hat`` that integrates the known force and the current perturbation estimate:
 
     F_hat,k   = k_F (m xdot_k - p_hat,k)                                           (45)
@@ -47,8 +47,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
+from numba.types import float64, void
 
+from dcm_drake._numba import VEC, VEC_IN
 from dcm_drake.method.walking_plan import GRAVITY
 
 MAX_GAIN_PERIOD = 1.0
@@ -105,6 +108,21 @@ def propagate_momentum(p_hat, known_force, f_hat, dt: float) -> np.ndarray:
     """``p_hat + (F_known + F_hat) dt`` [kg m/s] (46): the estimate one tick later."""
     return np.asarray(p_hat, dtype=float) + (np.asarray(known_force, dtype=float)
                                              + np.asarray(f_hat, dtype=float)) * dt
+
+
+@numba.njit(void(VEC_IN, VEC_IN, VEC_IN, VEC_IN, float64, float64, VEC_IN, VEC, VEC), cache=True)
+def observer_tick(held, known_force, f_hat_last, com_velocity, t, mass, gain, f_hat, held_next):
+    """One tick of (46) then (45) as one compiled call (a 1 kHz loop's: a few numpy calls on
+    3-vectors cost several times more): ``held = [p_hat (3), 1, t_last]`` and ``F_hat`` of the last
+    tick, the known force over the elapsed interval and the velocity now give ``F_hat`` (into
+    ``f_hat``) and ``[p_hat, 1, t]`` (into ``held_next``). ``gain`` per axis. The arithmetic is
+    :func:`propagate_momentum`'s and :func:`estimate_perturbation`'s, operation for operation."""
+    dt = t - held[4]
+    for k in range(3):
+        p_hat = held[k] + (known_force[k] + f_hat_last[k]) * dt
+        f_hat[k] = gain[k] * (mass * com_velocity[k] - p_hat)
+        held_next[k] = p_hat
+    held_next[3], held_next[4] = 1.0, t
 
 
 @dataclass(frozen=True)

@@ -131,4 +131,5 @@ class CentroidalStateEstimator(LeafSystem):
 
     def centroidal_state(self, plant_state) -> tuple[np.ndarray, np.ndarray]:
         """``(com, com_velocity)`` in world for a plant state vector."""
-        return self._kinematics.com(plant_state), self._kinematics.com_velocity(plant_state)
+        state = self._kinematics.tree_state(plant_state)
+        return state.com, state.com_velocity

@@ -9,9 +9,8 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from dcm_drake.method.observer import (
     check_observer_parameters,
-    estimate_perturbation,
     initial_momentum,
-    propagate_momentum,
+    observer_tick,
 )
 
 
@@ -63,7 +62,8 @@ class DisturbanceObserver(LeafSystem):
         self._f_index = self.DeclareDiscreteState(BasicVector(np.zeros(3)))
         # p_hat and the tick bookkeeping in one group: one read and one write a tick.
         self._p_index = self.DeclareDiscreteState(BasicVector(np.zeros(5)))
-        self._held = np.zeros(5)
+        self._held, self._f_hat = np.zeros(5), np.zeros(3)  # (scratch: set_value copies them)
+        self._gain_per_axis = np.broadcast_to(np.asarray(self._gain, dtype=float), (3,)).copy()
         self.DeclareStateOutputPort("perturbation_force", self._f_index)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialise)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._tick)
@@ -84,23 +84,21 @@ class DisturbanceObserver(LeafSystem):
         """``p_hat_k`` [kg m/s] held in ``context`` (consistent with the output ``F_hat_k``)."""
         return context.get_discrete_state(self._p_index).value()[:3].copy()
 
-    def _store(self, discrete_state, f_hat, p_hat, t):
-        discrete_state.set_value(self._f_index, f_hat)
-        held = self._held  # (scratch: set_value copies it)
-        held[:3], held[3], held[4] = p_hat, 1.0, t
-        discrete_state.set_value(self._p_index, held)
-
     def _initialise(self, context, discrete_state):
         p_hat = initial_momentum(self._mass, self._velocity.Eval(context))
-        self._store(discrete_state, np.zeros(3), p_hat, context.get_time())
+        held = self._held
+        held[:3], held[3], held[4] = p_hat, 1.0, context.get_time()
+        discrete_state.set_value(self._f_index, np.zeros(3))
+        discrete_state.set_value(self._p_index, held)
 
     def _tick(self, context, discrete_state):
         held = context.get_discrete_state(self._p_index).value()
-        t, t_last = context.get_time(), held[4]
-        if held[3] < 0.5 or not t > t_last:
+        t = context.get_time()
+        if held[3] < 0.5 or not t > held[4]:
             self._initialise(context, discrete_state)
             return
-        p_hat = propagate_momentum(held[:3], self._known.Eval(context),
-                                   context.get_discrete_state(self._f_index).value(), t - t_last)
-        f_hat = estimate_perturbation(p_hat, self._velocity.Eval(context), self._mass, self._gain)
-        self._store(discrete_state, f_hat, p_hat, t)
+        # (46) then (45): propagate_momentum and estimate_perturbation, in one compiled call.
+        observer_tick(held, self._known.Eval(context), context.get_discrete_state(self._f_index).value(),
+                      self._velocity.Eval(context), t, self._mass, self._gain_per_axis, self._f_hat, self._held)
+        discrete_state.set_value(self._f_index, self._f_hat)
+        discrete_state.set_value(self._p_index, self._held)

@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dcm_drake.control.kernels import all_finite, posture_rows, task_rows
+from dcm_drake.control.kernels import all_finite, bias_and_force_sum, posture_rows, task_rows
 from dcm_drake.control.qp import ContactSurface, WholeBodyQp, rpy_to_rotation
 from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.method.walking_plan import SIDES
@@ -290,7 +290,8 @@ class WholeBodyController(LeafSystem):
         self._task_w = np.zeros(n_task)
         self._task_w[0:3] = p.pelvis_weight
         self._task_w[3:self._feet_row0] = p.torso_weight
-        self._h, self._tau_clipped, self._negative_tau_limits = np.zeros(nv), np.zeros(nu), -self._tau_limits
+        self._h, self._F_des = np.zeros(nv), np.zeros(3)
+        self._tau_clipped, self._negative_tau_limits = np.zeros(nu), -self._tau_limits
         self._zero3 = np.zeros(3)
         self._rpy_cached, self._R_des = None, None
         # Per foot: its level sole at the yaw of its swing reference (set when it swings).
@@ -415,16 +416,15 @@ class WholeBodyController(LeafSystem):
         t0 = time.perf_counter()
         p = self._params
         # (No copies for the ports' float arrays: asarray returns them as they are.)
-        x, rpy_ref, perturbation = (np.asarray(a, dtype=float) for a in (x, rpy_ref, perturbation))
-        contact = np.asarray(contact, dtype=bool)
+        x, vrp_cmd, perturbation = np.asarray(x, dtype=float), np.asarray(vrp_cmd, dtype=float), np.asarray(perturbation, dtype=float)
+        rpy_ref, contact = np.asarray(rpy_ref, dtype=float), np.asarray(contact, dtype=bool)
         model = self._kinematics.tree_state(x)
         tree = self._kinematics.tree
         v = x[self._nq:]
-        M, h = model.M, self._h
-        np.multiply(self._damping, v, out=h)
-        h += model.h
-        h[self._base_linear] -= perturbation  # F_hat on the floating base, at the pelvis origin
-        com = model.com
+        # h with the joints' damping and F_hat on the floating base (at the pelvis origin), and F_des.
+        M, h, F_des = model.M, self._h, self._F_des
+        bias_and_force_sum(self._damping, v, model.h, self._base_linear.start, perturbation, model.com, vrp_cmd,
+                           self._force_gain, self._weight_force, h, F_des)
 
         # The orientation, stance and swing rows (kernels.task_rows), at the desired base and upper-body
         # rotation and, for each swinging foot, its level sole at its reference yaw.
@@ -444,7 +444,6 @@ class WholeBodyController(LeafSystem):
         q_joints, v_joints, posture_rhs = self._q_joints, self._v_joints, self._posture_rhs
         posture_rows(x, self._q_index, self._v_joint_index, self._q_nominal, p.posture_kp, p.posture_kd,
                      q_joints, v_joints, posture_rhs)
-        F_des = self.desired_contact_force(com, vrp_cmd, perturbation)
         t1 = time.perf_counter()
         result = self.qp.solve(M, h, self._Jc, contact, self._foot_J, self._foot_rhs, self._task_J,
                                self._task_rhs, self._task_w, posture_rhs, F_des, q_joints, v_joints)
