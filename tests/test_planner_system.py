@@ -81,6 +81,24 @@ def test_sample_and_state_agree_in_a_bare_context(plan):
     np.testing.assert_allclose(expected["foot_refs"][3:9], 0.0)
 
 
+def test_every_stored_output_is_the_sample_at_the_next_tick(plan):
+    """Within a contact phase the update rewrites only what changes (the rest stays in the
+    context): at every tick of a walk, through every phase switch, each output is still exactly
+    what sample() gives."""
+    planner = DcmPlanner(plan, start_time_s=0.2)
+    simulator = Simulator(planner)
+    context = simulator.get_context()
+    ports = [planner.GetOutputPort(name) for name in PORTS]
+    phases_seen = set()
+    for k in range(int((plan.trajectory.duration + 0.5) / 1e-3)):
+        simulator.AdvanceTo((k + 0.5) * 1e-3)
+        expected = planner.sample((k + 1) * 1e-3)
+        for name, port in zip(PORTS, ports):
+            np.testing.assert_array_equal(port.Eval(context), expected[name], err_msg=f"{name} at tick {k}")
+        phases_seen.add(plan.contact_phase_index((k + 1) * 1e-3 - 0.2))
+    assert len(phases_seen) == len(plan.contact_schedule)
+
+
 @pytest.mark.parametrize("kwargs", [{"period": 0.0}, {"period": float("nan")}, {"start_time_s": float("inf")}])
 def test_bad_arguments_raise(plan, kwargs):
     with pytest.raises(ValueError):

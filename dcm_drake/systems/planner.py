@@ -26,6 +26,10 @@ OUTPUT_SIZES = {
 
 
 _FOOT_REFS = list(OUTPUT_SIZES).index("foot_refs")  # its place in the values _sample returns
+# The outputs that change within a contact phase (places in _sample's values) when no footstep
+# moves: in double support the references alone, in single support also the swing's.
+_MOVING_IN_DOUBLE_SUPPORT = (0, 1, 2, 3, 4)
+_MOVING_IN_SINGLE_SUPPORT = _MOVING_IN_DOUBLE_SUPPORT + (_FOOT_REFS, _FOOT_REFS + 1, _FOOT_REFS + 2)
 
 # A hurried swing comes down this long before its touchdown: a fast descent tracks a few mm high,
 # and a foot still in the air when the controller counts it in contact is pushed away.
@@ -84,6 +88,10 @@ class DcmPlanner(LeafSystem):
             self._state_index[name] = self.DeclareDiscreteState(BasicVector(value))
             self.DeclareStateOutputPort(name, self._state_index[name])
         self._state_groups = [self._state_index[name] for name in OUTPUT_SIZES]  # in _sample's order
+        # The contact phase the outputs were stored for: within it, an update without moved
+        # footsteps rewrites only the outputs that change (Drake starts the update from the
+        # context's values, so the others stay as they are).
+        self._phase_state = self.DeclareDiscreteState(np.array([float(self._sample(0.0, None, None)[1])]))
         # The swing foot's horizontal position, velocity, acceleration at the last update, and its
         # target then: the swing is replanned from them whenever the target moves (see _update);
         # then its height, vertical velocity and acceleration, the touchdown time the swing began
@@ -178,9 +186,16 @@ class DcmPlanner(LeafSystem):
         values, index, swing = self._sample(next_tick, offsets, plan)
         if offsets is not None and swing is not None:  # (the swing computed once, by _sample)
             self._replan_swing(plan, next_tick - self._start_time_s, index, swing, values[_FOOT_REFS], discrete_state)
+        if offsets is None and context.get_discrete_state(self._phase_state).GetAtIndex(0) == index:
+            moving = _MOVING_IN_DOUBLE_SUPPORT if swing is None else _MOVING_IN_SINGLE_SUPPORT
+        else:
+            moving = range(len(values))
+            discrete_state.set_value(self._phase_state, np.array([float(index)]))
         # set_value: one call into Drake a group; from an array, as converting a list costs more.
-        for group, value in zip(self._state_groups, values):
-            discrete_state.set_value(group, value if isinstance(value, np.ndarray) else np.array(value))
+        groups = self._state_groups
+        for k in moving:
+            value = values[k]
+            discrete_state.set_value(groups[k], value if isinstance(value, np.ndarray) else np.array(value))
 
     def _replan_swing(self, plan, t, index, swing, foot_refs, discrete_state):
         """Moves the swing foot horizontally towards its (moving) target without a jump.
