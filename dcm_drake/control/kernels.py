@@ -20,11 +20,11 @@ import numba
 import numpy as np
 from numba.types import boolean, float64, int64, void
 
-from dcm_drake._numba import BOOL_IN, IDX, MASK, MAT, MAT_IN, TEN_IN, VEC, VEC_IN
-from dcm_drake.control.rigid_body import frame_jacobian_and_bias, point_jacobians
+from dcm_drake._numba import BOOL_IN, IDX, MASK, MAT, MAT_IN, TEN, TEN_IN, VEC, VEC_IN, both_layouts
+from dcm_drake.control.rigid_body import _frame_jacobian_and_bias_into, _point_jacobians_into
 
 
-@numba.njit(boolean(MAT, MAT), cache=True)
+@numba.njit(both_layouts(boolean(MAT, MAT)), cache=True)
 def lu_solve_in_place(K, B) -> bool:
     """Solves ``K X = B`` by LU with partial pivoting, overwriting ``K`` (by its factors) and ``B``
     (by ``X``). Returns False, leaving both half-done, if ``K`` is singular (a zero pivot)."""
@@ -49,17 +49,21 @@ def lu_solve_in_place(K, B) -> bool:
                     K[i, j] -= factor * K[k, j]
                 for j in range(m):
                     B[i, j] -= factor * B[k, j]
+    # Back substitution row by row: each entry's subtractions in the same order (i ascending) as
+    # an entry-by-entry sum would take them, but along contiguous rows of B (vectorised).
     for k in range(n - 1, -1, -1):
+        for i in range(k + 1, n):
+            factor = K[k, i]
+            for j in range(m):
+                B[k, j] -= factor * B[i, j]
         inverse = 1.0 / K[k, k]
         for j in range(m):
-            value = B[k, j]
-            for i in range(k + 1, n):
-                value -= K[k, i] * B[i, j]
-            B[k, j] = value * inverse
+            B[k, j] *= inverse
     return True
 
 
-@numba.njit(boolean(MAT_IN, VEC_IN, MAT_IN, MAT_IN, VEC_IN, IDX, IDX, IDX, IDX, IDX, MAT, MAT, MAT), cache=True)
+@numba.njit(both_layouts(boolean(MAT_IN, VEC_IN, MAT_IN, MAT_IN, VEC_IN, IDX, IDX, IDX, IDX, IDX, MAT, MAT, MAT)),
+            cache=True)
 def eliminate_constrained(M, h, Jc, foot_J, foot_rhs, fb, foot_rows, u, o, f_index, K, RHS, T_ext) -> bool:
     """The rows ``u`` of ``T_ext = [T t]`` (``vdot = T z + t``, ``z = [f_stance, vdot_o]``) from the
     equality constraints, solved exactly (see :mod:`dcm_drake.control.qp`)::
@@ -123,7 +127,7 @@ def acceleration_cost(task_J, task_w, task_rhs, H_vv_const, joints, posture_w, p
         g_v[joints[j]] -= posture_w[j] * posture_rhs[j]
 
 
-@numba.njit(void(MAT_IN, IDX, MAT_IN, IDX, IDX, int64, MAT), cache=True)
+@numba.njit(both_layouts(void(MAT_IN, IDX, MAT_IN, IDX, IDX, int64, MAT)), cache=True)
 def _times_T(A, rows, T_ext, u, o, nfs, out):
     """``out = A[rows] @ T_ext`` for ``T_ext``'s structure: dense rows ``u``, and rows ``o`` the unit
     vectors of the columns ``nfs + j`` (``vdot_o = z[nfs:]``)."""
@@ -141,7 +145,8 @@ def _times_T(A, rows, T_ext, u, o, nfs, out):
             out[i, nfs + j] += a[o[j]]
 
 
-@numba.njit(void(MAT_IN, VEC_IN, MAT_IN, VEC_IN, MAT_IN, MAT_IN, IDX, IDX, IDX, IDX, MAT_IN, MAT_IN, VEC_IN, MAT, MAT, MAT, VEC, MAT, VEC), cache=True)
+@numba.njit(both_layouts(void(MAT_IN, VEC_IN, MAT_IN, VEC_IN, MAT_IN, MAT_IN, IDX, IDX, IDX, IDX, MAT_IN, MAT_IN, VEC_IN,
+                              MAT, MAT, MAT, VEC, MAT, VEC)), cache=True)
 def reduced_problem(H_vv, g_v, M, h, Jc, T_ext, u, o, f_index, act_rows, H_const, force_gradient,
                     force_sum_des, W, MT, H, g, A_tau, tau_offset):
     """The QP in ``z`` from the cost and dynamics in ``vdot = T z + t``::
@@ -154,18 +159,29 @@ def reduced_problem(H_vv, g_v, M, h, Jc, T_ext, u, o, f_index, act_rows, H_const
     nfs, nz = f_index.shape[0], H.shape[0]
     all_rows = np.arange(H_vv.shape[0])
     _times_T(H_vv, all_rows, T_ext, u, o, nfs, W)  # W = H_vv [T t]
-    for a in range(nz):  # T^T W (upper triangle, mirrored: H is symmetric)
-        for c in range(a, nz + 1):
-            value = 0.0
-            for r in range(u.shape[0]):
-                value += T_ext[u[r], a] * W[u[r], c]
-            if a >= nfs:
-                value += W[o[a - nfs], c]
-            if c < nz:
-                H[a, c] = value + H_const[a, c]
-                H[c, a] = H[a, c]
-            else:
-                g[a] = value
+    # [H g] = T^T W + [H_const 0], upper triangle (H is symmetric): each entry the sum over the
+    # rows u in their order, then the rows o (unit rows of T), then H_const -- accumulated row r
+    # by row r, so the inner loops run along contiguous rows of H and W (vectorised).
+    for a in range(nz):
+        g[a] = 0.0
+        for c in range(a, nz):
+            H[a, c] = 0.0
+    for r in range(u.shape[0]):
+        ur = u[r]
+        for a in range(nz):
+            t = T_ext[ur, a]
+            for c in range(a, nz):
+                H[a, c] += t * W[ur, c]
+            g[a] += t * W[ur, nz]
+    for a in range(nfs, nz):
+        oa = o[a - nfs]
+        for c in range(a, nz):
+            H[a, c] += W[oa, c]
+        g[a] += W[oa, nz]
+    for a in range(nz):
+        for c in range(a, nz):
+            H[a, c] += H_const[a, c]
+            H[c, a] = H[a, c]
     for a in range(nz):  # + T^T g_v
         value = 0.0
         for r in range(u.shape[0]):
@@ -358,23 +374,34 @@ def all_finite(*arrays) -> bool:
 # ---------------------------------------------------------------------------------------------
 # Task-space helpers (compiled for the same reason: each runs several times a tick on 3 x 3s).
 
-@numba.njit(MAT(MAT_IN, MAT_IN), cache=True)
-def _mat3(A, B):
-    """A B of 3 x 3 matrices (numba's @ on matrices needs SciPy's BLAS)."""
-    C = np.empty((3, 3))
+# (The tick's kernels write into scratch arrays their callers pass: a numba array allocated per call
+# costs about 0.1-0.2 us, a tenth of some of these kernels; the functions returning new arrays are
+# for other callers.)
+
+@numba.njit(void(MAT_IN, MAT_IN, MAT), cache=True)
+def _mat3_into(A, B, C):
+    """C = A B of 3 x 3 matrices (numba's @ on matrices needs SciPy's BLAS)."""
     for i in range(3):
         for j in range(3):
             C[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
+
+
+@numba.njit(MAT(MAT_IN, MAT_IN), cache=True)
+def _mat3(A, B):
+    """A B of 3 x 3 matrices, a new array."""
+    C = np.empty((3, 3))
+    _mat3_into(A, B, C)
     return C
 
 
-@numba.njit(VEC(MAT_IN), cache=True)
-def rotation_log(R) -> np.ndarray:
-    """Rotation vector (axis * angle, angle in [0, pi]) of the rotation matrix R."""
+@numba.njit(void(MAT_IN, VEC), cache=True)
+def _rotation_log_into(R, out):
+    """:func:`rotation_log` into ``out``."""
     vx, vy, vz = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
     angle = math.acos(min(max(0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0), -1.0), 1.0))
     if angle < 1e-6:
-        return np.array([0.5 * vx, 0.5 * vy, 0.5 * vz])
+        out[0], out[1], out[2] = 0.5 * vx, 0.5 * vy, 0.5 * vz
+        return
     if math.pi - angle < 1e-4:
         # Near pi: the axis from the symmetric part (the skew part vanishes there).
         k = 0
@@ -382,33 +409,67 @@ def rotation_log(R) -> np.ndarray:
             if R[i, i] > R[k, k]:
                 k = i
         scale = 1.0 / math.sqrt(max(0.5 * (R[k, k] + 1.0), 1e-300))
-        axis = np.empty(3)
         for i in range(3):
-            axis[i] = 0.5 * (R[k, i] + (1.0 if i == k else 0.0)) * scale
-        if vx * axis[0] + vy * axis[1] + vz * axis[2] < 0:
-            axis = -axis
-        return angle * axis / math.sqrt(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2)
+            out[i] = 0.5 * (R[k, i] + (1.0 if i == k else 0.0)) * scale
+        if vx * out[0] + vy * out[1] + vz * out[2] < 0:
+            for i in range(3):
+                out[i] = -out[i]
+        norm = math.sqrt(out[0] ** 2 + out[1] ** 2 + out[2] ** 2)
+        for i in range(3):
+            out[i] = angle * out[i] / norm
+        return
     scale = angle / (2.0 * math.sin(angle))
-    return np.array([scale * vx, scale * vy, scale * vz])
+    out[0], out[1], out[2] = scale * vx, scale * vy, scale * vz
+
+
+@numba.njit(VEC(MAT_IN), cache=True)
+def rotation_log(R) -> np.ndarray:
+    """Rotation vector (axis * angle, angle in [0, pi]) of the rotation matrix R."""
+    out = np.empty(3)
+    _rotation_log_into(R, out)
+    return out
+
+
+@numba.njit(void(MAT_IN, VEC_IN, MAT_IN, float64, float64, MAT, VEC), cache=True)
+def _orientation_pd_into(R, w, R_des, kp, kd, error, out):
+    """:func:`orientation_pd` into ``out`` (``error``: 3 x 3 scratch, left holding ``R_des R^T``)."""
+    _mat3_into(R_des, R.T, error)
+    _rotation_log_into(error, out)
+    for r in range(3):
+        out[r] = kp * out[r] - kd * w[r]
 
 
 @numba.njit(VEC(MAT_IN, VEC_IN, MAT_IN, float64, float64), cache=True)
 def orientation_pd(R, w, R_des, kp, kd) -> np.ndarray:
     """Desired angular acceleration (world) [rad/s^2]: ``kp log(R_des R^T) - kd w``."""
-    return kp * rotation_log(_mat3(R_des, R.T)) - kd * w
+    out = np.empty(3)
+    _orientation_pd_into(R, w, R_des, kp, kd, np.empty((3, 3)), out)
+    return out
 
 
 # ---------------------------------------------------------------------------------------------
 # The controller's task rows (dcm_drake.systems.whole_body_controller), from the model's
 # Jacobians (dcm_drake.control.rigid_body).
 
-@numba.njit(VEC(MAT_IN, VEC_IN), cache=True)
-def _spatial_velocity(J, v):
-    V = np.zeros(6)
+@numba.njit(void(MAT_IN, VEC_IN, VEC), cache=True)
+def _spatial_velocity_into(J, v, V):
     for r in range(6):
+        V[r] = 0.0
         for j in range(v.shape[0]):
             V[r] += J[r, j] * v[j]
-    return V
+
+
+@numba.njit(void(MAT_IN, BOOL_IN, MAT_IN, VEC_IN, VEC_IN, MAT_IN, MAT_IN, float64, float64, MAT, VEC, TEN),
+            cache=True)
+def _orientation_rows_into(S, support, R_WB, V, A_bias, R_BF, R_des, kp, kd, J_rows, rhs_rows, mats):
+    """:func:`orientation_rows` with ``mats`` (2, 3, 3) scratch."""
+    for j in range(S.shape[0]):
+        for r in range(3):
+            J_rows[r, j] = S[j, r] if support[j] else 0.0
+    _mat3_into(R_WB, R_BF, mats[0])
+    _orientation_pd_into(mats[0], V[0:3], R_des, kp, kd, mats[1], rhs_rows)
+    for r in range(3):
+        rhs_rows[r] -= A_bias[r]
 
 
 @numba.njit(void(MAT_IN, BOOL_IN, MAT_IN, VEC_IN, VEC_IN, MAT_IN, MAT_IN, float64,
@@ -419,22 +480,32 @@ def orientation_rows(S, support, R_WB, V, A_bias, R_BF, R_des, kp, kd, J_rows, r
     into ``J_rows``, and the PD :func:`orientation_pd` of its rotation ``R_WB R_BF`` towards ``R_des``
     less its bias ``A_bias[:3]`` into ``rhs_rows``; ``V``: its body's spatial velocity (the angular
     velocity first). See :mod:`dcm_drake.control.rigid_body`."""
-    for j in range(S.shape[0]):
-        for r in range(3):
-            J_rows[r, j] = S[j, r] if support[j] else 0.0
-    alpha = orientation_pd(_mat3(R_WB, R_BF), V[0:3], R_des, kp, kd)
-    for r in range(3):
-        rhs_rows[r] = alpha[r] - A_bias[r]
+    _orientation_rows_into(S, support, R_WB, V, A_bias, R_BF, R_des, kp, kd, J_rows, rhs_rows, np.empty((2, 3, 3)))
 
 
 @numba.njit(void(MAT_IN, VEC_IN, VEC_IN, float64, MAT, VEC), cache=True)
 def stance_foot_rows(J, bias, v, kd, foot_J_rows, foot_rhs_rows):
     """A stance sole's no-slip rows ``J vdot = -kd J v - Jdot v``: ``J`` (its spatial Jacobian,
     [angular; linear]) into ``foot_J_rows``, the right-hand side into ``foot_rhs_rows``."""
-    V = _spatial_velocity(J, v)
+    _spatial_velocity_into(J, v, foot_rhs_rows)  # (its velocity J v first)
     foot_J_rows[:, :] = J
     for r in range(6):
-        foot_rhs_rows[r] = -kd * V[r] - bias[r]
+        foot_rhs_rows[r] = -kd * foot_rhs_rows[r] - bias[r]
+
+
+@numba.njit(void(MAT_IN, VEC_IN, VEC_IN, VEC_IN, MAT_IN, VEC_IN, MAT_IN, float64, float64, float64, float64, MAT, MAT,
+                 VEC, VEC, MAT), cache=True)
+def _swing_foot_rows_into(J, bias, v, p_W, R_W, ref, R_level, kp, kd, rot_kp, rot_kd, foot_J_rows, task_J_rows,
+                          task_rhs_rows, V, error):
+    """:func:`swing_foot_rows` with scratch ``V`` (6) and ``error`` (3 x 3)."""
+    _spatial_velocity_into(J, v, V)
+    foot_J_rows[:, :] = J
+    task_J_rows[:, :] = J
+    _orientation_pd_into(R_W, V[:3], R_level, rot_kp, rot_kd, error, task_rhs_rows[0:3])
+    for r in range(3):
+        task_rhs_rows[r] -= bias[r]
+        a_lin = ref[6 + r] + kp * (ref[r] - p_W[r]) + kd * (ref[3 + r] - V[3 + r])
+        task_rhs_rows[3 + r] = a_lin - bias[3 + r]
 
 
 @numba.njit(void(MAT_IN, VEC_IN, VEC_IN, VEC_IN, MAT_IN, VEC_IN, MAT_IN, float64, float64, float64, float64, MAT, MAT, VEC), cache=True)
@@ -442,22 +513,17 @@ def swing_foot_rows(J, bias, v, p_W, R_W, ref, R_level, kp, kd, rot_kp, rot_kd, 
                     task_rhs_rows):
     """A swinging sole's task rows ``J vdot = a_des - Jdot v``: the PD + feed-forward of its reference
     ``ref = [p, v, a, yaw]`` (position) and of ``R_level`` (orientation) at its pose ``(p_W, R_W)``."""
-    V = _spatial_velocity(J, v)
-    foot_J_rows[:, :] = J
-    task_J_rows[:, :] = J
-    a_ang = orientation_pd(R_W, V[:3], R_level, rot_kp, rot_kd)
-    for r in range(3):
-        task_rhs_rows[r] = a_ang[r] - bias[r]
-        a_lin = ref[6 + r] + kp * (ref[r] - p_W[r]) + kd * (ref[3 + r] - V[3 + r])
-        task_rhs_rows[3 + r] = a_lin - bias[3 + r]
+    _swing_foot_rows_into(J, bias, v, p_W, R_W, ref, R_level, kp, kd, rot_kp, rot_kd, foot_J_rows, task_J_rows,
+                          task_rhs_rows, np.empty(6), np.empty((3, 3)))
 
 
 @numba.njit(void(MAT_IN, TEN_IN, MAT_IN, MAT_IN, MAT_IN, MASK, IDX, TEN_IN, MAT_IN, MAT_IN, IDX, MAT_IN, IDX, IDX,
-                 TEN_IN, MAT_IN, BOOL_IN, VEC_IN, TEN_IN, VEC_IN, VEC_IN, int64, MAT, MAT, VEC, MAT, VEC, VEC),
+                 TEN_IN, MAT_IN, BOOL_IN, VEC_IN, TEN_IN, VEC_IN, VEC_IN, int64, MAT, MAT, VEC, MAT, VEC, VEC,
+                 MAT, MAT, TEN),
             cache=True)
 def task_rows(S, R, p, V, A_bias, supports, orientation_rows_of, R_BF, orientation_gains, R_des, foot_rows,
               corners, corner_start, sole_rows, sole_R_BF, sole_p_BF, contact, foot_refs, R_level, gains, v,
-              feet_row0, Jc, foot_J, foot_rhs, task_J, task_rhs, task_w):
+              feet_row0, Jc, foot_J, foot_rhs, task_J, task_rhs, task_w, frame_J, vectors, mats):
     """Every task row of a tick from the evaluated rigid-body tree (``S``, ``R``, ``p``, ``V``,
     ``A_bias``, ``supports``: :class:`~dcm_drake.control.rigid_body.TreeState` and its tree):
 
@@ -470,26 +536,29 @@ def task_rows(S, R, p, V, A_bias, supports, orientation_rows_of, R_BF, orientati
       0), else its swing rows towards ``foot_refs[10 i:10 i + 10]`` and the level sole
       ``R_level[i]`` (task rows from ``feet_row0 + 6 i``, weight ``gains[5]``);
       ``gains = [stance_kd, swing_kp, swing_kd, swing_rot_kp, swing_rot_kd, swing_weight]``.
+
+    Scratch: ``frame_J`` (6, nv), ``vectors`` (4, 6), ``mats`` (3, 3, 3).
     """
     for k in range(orientation_rows_of.shape[0]):
         row = orientation_rows_of[k]
-        orientation_rows(S, supports[row], R[row], V[row], A_bias[row], R_BF[k], R_des, orientation_gains[k, 0],
-                         orientation_gains[k, 1], task_J[3 * k:3 * k + 3], task_rhs[3 * k:3 * k + 3])
-    J, bias, p_sole = np.empty((6, S.shape[0])), np.empty(6), np.empty(3)
+        _orientation_rows_into(S, supports[row], R[row], V[row], A_bias[row], R_BF[k], R_des, orientation_gains[k, 0],
+                               orientation_gains[k, 1], task_J[3 * k:3 * k + 3], task_rhs[3 * k:3 * k + 3], mats[0:2])
+    J, bias, p_sole, V_sole, point = frame_J, vectors[0], vectors[1, 0:3], vectors[2], vectors[3, 0:3]
     for i in range(foot_rows.shape[0]):
         a, b, row = corner_start[i], corner_start[i + 1], foot_rows[i]
-        point_jacobians(S, supports[row], R[row], p[row], corners[:, a:b], Jc[3 * a:3 * b])
+        _point_jacobians_into(S, supports[row], R[row], p[row], corners[:, a:b], Jc[3 * a:3 * b], point)
         sole = sole_rows[i]
-        frame_jacobian_and_bias(S, supports[sole], R[sole], p[sole], V[sole], A_bias[sole], sole_p_BF[i], J, bias,
-                                p_sole)
+        _frame_jacobian_and_bias_into(S, supports[sole], R[sole], p[sole], V[sole], A_bias[sole], sole_p_BF[i], J,
+                                      bias, p_sole, point)
         r0, t0 = 6 * i, feet_row0 + 6 * i
         if contact[i]:
             stance_foot_rows(J, bias, v, gains[0], foot_J[r0:r0 + 6], foot_rhs[r0:r0 + 6])
             task_w[t0:t0 + 6] = 0.0
         else:
-            swing_foot_rows(J, bias, v, p_sole, _mat3(R[sole], sole_R_BF[i]), foot_refs[10 * i:10 * i + 10], R_level[i],
-                            gains[1], gains[2], gains[3], gains[4], foot_J[r0:r0 + 6], task_J[t0:t0 + 6],
-                            task_rhs[t0:t0 + 6])
+            _mat3_into(R[sole], sole_R_BF[i], mats[2])
+            _swing_foot_rows_into(J, bias, v, p_sole, mats[2], foot_refs[10 * i:10 * i + 10], R_level[i], gains[1],
+                                  gains[2], gains[3], gains[4], foot_J[r0:r0 + 6], task_J[t0:t0 + 6],
+                                  task_rhs[t0:t0 + 6], V_sole, mats[0])
             task_w[t0:t0 + 6] = gains[5]
 
 

@@ -82,7 +82,8 @@ class TreeState:
                   "h": (nv,), "com": (3,), "com_velocity": (3,),
                   "inertia_O": (n, 3, 3),  # composite rotational inertias about the world origin
                   "moments": (n, 4),  # composite [m, m c] (c: the CoM in world)
-                  "force": (n, 6)}  # composite body forces of the Newton-Euler pass
+                  "force": (n, 6),  # composite body forces of the Newton-Euler pass
+                  "frames": (2, 3, 3), "vectors": (6, 6)}  # scratch
         self._buffers = [np.zeros(shape) for shape in shapes.values()]
         for name, buffer in zip(shapes, self._buffers):
             if name in self._OUTPUTS:
@@ -136,17 +137,23 @@ def _inertia_times(I_O, moments, V, out):
     out[5] = m * v[2] - (hx * w[1] - hy * w[0])
 
 
+@numba.njit(void(VEC_IN, MAT), cache=True)
+def _quaternion_rotation_into(q, R):
+    """:func:`quaternion_rotation` into ``R`` (no array allocated: the tick's evaluation allocates none)."""
+    n = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
+    w, x, y, z = q[0] / n, q[1] / n, q[2] / n, q[3] / n
+    R[0, 0], R[0, 1], R[0, 2] = 1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)
+    R[1, 0], R[1, 1], R[1, 2] = 2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)
+    R[2, 0], R[2, 1], R[2, 2] = 2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)
+
+
 @numba.njit(MAT(VEC_IN), cache=True)
 def quaternion_rotation(q) -> np.ndarray:
     """The rotation matrix of the unit quaternion ``q = [w, x, y, z]`` (normalised first, as Drake's
     floating joint does)."""
-    n = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
-    w, x, y, z = q[0] / n, q[1] / n, q[2] / n, q[3] / n
-    return np.array([
-        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
-        [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
-        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
-    ])
+    R = np.empty((3, 3))
+    _quaternion_rotation_into(q, R)
+    return R
 
 
 @numba.njit(void(MAT_IN, VEC_IN, float64, MAT), cache=True)
@@ -155,14 +162,15 @@ def _axis_rotation_into(R_WF, k, angle, R_WM):
     kx, ky, kz = k[0], k[1], k[2]
     s, c = math.sin(angle), math.cos(angle)
     t = 1.0 - c
-    R_FM = np.array([
-        [c + kx * kx * t, kx * ky * t - kz * s, kx * kz * t + ky * s],
-        [ky * kx * t + kz * s, c + ky * ky * t, ky * kz * t - kx * s],
-        [kz * kx * t - ky * s, kz * ky * t + kx * s, c + kz * kz * t],
-    ])
+    # (R_FM's entries as scalars: no array allocated per joint and state.)
+    r00, r01, r02 = c + kx * kx * t, kx * ky * t - kz * s, kx * kz * t + ky * s
+    r10, r11, r12 = ky * kx * t + kz * s, c + ky * ky * t, ky * kz * t - kx * s
+    r20, r21, r22 = kz * kx * t - ky * s, kz * ky * t + kx * s, c + kz * kz * t
     for i in range(3):
-        for j in range(3):
-            R_WM[i, j] = R_WF[i, 0] * R_FM[0, j] + R_WF[i, 1] * R_FM[1, j] + R_WF[i, 2] * R_FM[2, j]
+        a0, a1, a2 = R_WF[i, 0], R_WF[i, 1], R_WF[i, 2]
+        R_WM[i, 0] = a0 * r00 + a1 * r10 + a2 * r20
+        R_WM[i, 1] = a0 * r01 + a1 * r11 + a2 * r21
+        R_WM[i, 2] = a0 * r02 + a1 * r12 + a2 * r22
 
 
 @numba.njit(void(MAT_IN, VEC_IN, VEC_IN, VEC), cache=True)
@@ -191,18 +199,19 @@ def _translational_rows(S, support, p, J, row):
 # The tree at one state.
 
 @numba.njit(void(IDX, IDX, IDX, IDX, TEN_IN, MAT_IN, MAT_IN, TEN_IN, MAT_IN, VEC_IN, MAT_IN, TEN_IN, VEC_IN,
-                 VEC_IN, IDX, MASK, VEC_IN, TEN, MAT, MAT, MAT, MAT, MAT, VEC, VEC, VEC, TEN, MAT, MAT),
+                 VEC_IN, IDX, MASK, VEC_IN, TEN, MAT, MAT, MAT, MAT, MAT, VEC, VEC, VEC, TEN, MAT, MAT, TEN, MAT),
             cache=True)
 def evaluate_tree(parent, joint_type, q_start, v_start, R_PF, p_PF, axis, R_MB, p_MB, mass, com_B, inertia_B,
                   reflected, gravity, dof_body, supports, x, R, p, S, V, A_bias, M, h, com, com_velocity,
-                  I_O, moments, force):
+                  I_O, moments, force, frames, vectors):
     """Poses, motion axes, velocities and bias accelerations (forward pass), then ``M`` by the
     composite-rigid-body algorithm and ``h = C v - tau_g`` by the recursive Newton-Euler algorithm
-    at ``vdot = 0`` (backward pass), and the CoM and its velocity. See :class:`TreeState`."""
+    at ``vdot = 0`` (backward pass), and the CoM and its velocity. See :class:`TreeState`.
+    ``frames`` (2, 3, 3) and ``vectors`` (6, 6) are scratch space (no array is allocated per call)."""
     n, nv = parent.shape[0], dof_body.shape[0]
     nq = x.shape[0] - nv
-    R_WF, p_WF, R_WM, p_WM = np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3)
-    a_W, column, c_W, tmp = np.empty(3), np.empty(6), np.empty(3), np.empty(6)
+    R_WF, R_WM, column, tmp = frames[0], frames[1], vectors[4], vectors[5]
+    p_WF, p_WM, a_W, c_W = vectors[0, 0:3], vectors[1, 0:3], vectors[2, 0:3], vectors[3, 0:3]
     mass_total, com[:], com_velocity[:] = 0.0, 0.0, 0.0
     for i in range(n):
         P = parent[i]
@@ -217,7 +226,7 @@ def evaluate_tree(parent, joint_type, q_start, v_start, R_PF, p_PF, axis, R_MB, 
             A_bias[i, r] = 0.0 if P < 0 else A_bias[P, r]
         kind, qi, vi = joint_type[i], q_start[i], v_start[i]
         if kind == FLOATING:  # quaternion [w, x, y, z] and position; velocities [w_WB; v_WB] in world
-            R_WM[:, :] = quaternion_rotation(x[qi:qi + 4])
+            _quaternion_rotation_into(x[qi:qi + 4], R_WM)
             for r in range(3):
                 p_WM[r] = x[qi + 4 + r]
             w_B, v_B = x[nq + vi:nq + vi + 3], x[nq + vi + 3:nq + vi + 6]
@@ -327,24 +336,26 @@ def evaluate_tree(parent, joint_type, q_start, v_start, R_PF, p_PF, axis, R_MB, 
         M[k, k] += reflected[k]
 
 
-@numba.njit(void(MAT_IN, BOOL_IN, MAT_IN, VEC_IN, MAT_IN, MAT), cache=True)
-def point_jacobians(S, support, R_WB, p_WB, points_B, J):
-    """``J`` (3 k, nv): the translational velocity Jacobians (world) of the ``k`` points
-    ``points_B`` (3, k, in the body frame) of a body at ``(R_WB, p_WB)`` whose path to the world
-    has the velocities ``support``: columns ``S_lin + S_ang x p``."""
-    p = np.empty(3)
+@numba.njit(void(MAT_IN, BOOL_IN, MAT_IN, VEC_IN, MAT_IN, MAT, VEC), cache=True)
+def _point_jacobians_into(S, support, R_WB, p_WB, points_B, J, p):
+    """:func:`point_jacobians` with scratch ``p`` (3)."""
     for a in range(points_B.shape[1]):
         _in_world(R_WB, p_WB, points_B[:, a], p)
         _translational_rows(S, support, p, J, 3 * a)
 
 
-@numba.njit(void(MAT_IN, BOOL_IN, MAT_IN, VEC_IN, VEC_IN, VEC_IN, VEC_IN, MAT, VEC, VEC), cache=True)
-def frame_jacobian_and_bias(S, support, R_WB, p_WB, V, A_bias, p_BF, J, bias, p):
-    """A frame's spatial velocity Jacobian ``J`` (6, nv: ``[angular; linear]`` of its origin, world),
-    bias acceleration ``bias`` (6, ``Jdot v``: angular, and the origin's classical acceleration at
-    ``vdot = 0``) and origin ``p`` (world), for a frame at ``p_BF`` on a body at ``(R_WB, p_WB)``
-    with ground-coordinate velocity ``V`` and bias ``A_bias``."""
-    w, v_P = V[0:3], np.empty(3)
+@numba.njit(void(MAT_IN, BOOL_IN, MAT_IN, VEC_IN, MAT_IN, MAT), cache=True)
+def point_jacobians(S, support, R_WB, p_WB, points_B, J):
+    """``J`` (3 k, nv): the translational velocity Jacobians (world) of the ``k`` points
+    ``points_B`` (3, k, in the body frame) of a body at ``(R_WB, p_WB)`` whose path to the world
+    has the velocities ``support``: columns ``S_lin + S_ang x p``."""
+    _point_jacobians_into(S, support, R_WB, p_WB, points_B, J, np.empty(3))
+
+
+@numba.njit(void(MAT_IN, BOOL_IN, MAT_IN, VEC_IN, VEC_IN, VEC_IN, VEC_IN, MAT, VEC, VEC, VEC), cache=True)
+def _frame_jacobian_and_bias_into(S, support, R_WB, p_WB, V, A_bias, p_BF, J, bias, p, v_P):
+    """:func:`frame_jacobian_and_bias` with scratch ``v_P`` (3)."""
+    w = V[0:3]
     _in_world(R_WB, p_WB, p_BF, p)
     for j in range(S.shape[0]):
         for r in range(3):
@@ -360,3 +371,12 @@ def frame_jacobian_and_bias(S, support, R_WB, p_WB, V, A_bias, p_BF, J, bias, p)
     bias[3] = A_bias[3] + alpha[1] * p[2] - alpha[2] * p[1] + w[1] * v_P[2] - w[2] * v_P[1]
     bias[4] = A_bias[4] + alpha[2] * p[0] - alpha[0] * p[2] + w[2] * v_P[0] - w[0] * v_P[2]
     bias[5] = A_bias[5] + alpha[0] * p[1] - alpha[1] * p[0] + w[0] * v_P[1] - w[1] * v_P[0]
+
+
+@numba.njit(void(MAT_IN, BOOL_IN, MAT_IN, VEC_IN, VEC_IN, VEC_IN, VEC_IN, MAT, VEC, VEC), cache=True)
+def frame_jacobian_and_bias(S, support, R_WB, p_WB, V, A_bias, p_BF, J, bias, p):
+    """A frame's spatial velocity Jacobian ``J`` (6, nv: ``[angular; linear]`` of its origin, world),
+    bias acceleration ``bias`` (6, ``Jdot v``: angular, and the origin's classical acceleration at
+    ``vdot = 0``) and origin ``p`` (world), for a frame at ``p_BF`` on a body at ``(R_WB, p_WB)``
+    with ground-coordinate velocity ``V`` and bias ``A_bias``."""
+    _frame_jacobian_and_bias_into(S, support, R_WB, p_WB, V, A_bias, p_BF, J, bias, p, np.empty(3))

@@ -288,6 +288,7 @@ class WholeBodyController(LeafSystem):
         self._task_J = np.zeros((n_task, nv))
         self._task_rhs = np.zeros(n_task)
         self._task_w = np.zeros(n_task)
+        self._frame_J, self._task_vectors, self._task_mats = np.zeros((6, nv)), np.zeros((4, 6)), np.zeros((3, 3, 3))
         self._task_w[0:3] = p.pelvis_weight
         self._task_w[3:self._feet_row0] = p.torso_weight
         self._h, self._F_des = np.zeros(nv), np.zeros(3)
@@ -439,7 +440,7 @@ class WholeBodyController(LeafSystem):
                   self._orientation_R_BF, self._orientation_gains, self._R_des, self._foot_rows, self._corners,
                   self._corner_start, self._sole_rows, self._sole_R_BF, self._sole_p_BF, contact, foot_refs,
                   self._level_soles, self._foot_gains, v, self._feet_row0, self._Jc, self._foot_J, self._foot_rhs,
-                  self._task_J, self._task_rhs, self._task_w)
+                  self._task_J, self._task_rhs, self._task_w, self._frame_J, self._task_vectors, self._task_mats)
 
         q_joints, v_joints, posture_rhs = self._q_joints, self._v_joints, self._posture_rhs
         posture_rows(x, self._q_index, self._v_joint_index, self._q_nominal, p.posture_kp, p.posture_kd,
