@@ -221,3 +221,17 @@ def test_bias_and_force_sum_is_the_numpy_form_bit_for_bit(values, perturbation, 
         expected_force -= perturbation
     assert h.tobytes() == expected_h.tobytes()
     assert force.tobytes() == expected_force.tobytes()
+
+
+@settings(max_examples=200, deadline=None)
+@given(_vec3, _vec3, _vec3, _vec3, st.booleans(), st.floats(-1e-2, -1e-5), st.lists(st.booleans(), min_size=3, max_size=3))
+def test_commanded_vrp_into_is_the_numpy_law_bit_for_bit(vrp_ref, dcm_ref, dcm, force, shifted, shift_factor, axes):
+    """The tracking system's compiled (24) on the references shifted by (47)-(49) equals the numpy form."""
+    from dcm_drake.method.tracking import commanded_vrp, commanded_vrp_into, tracking_gain
+
+    gain, mask, out = tracking_gain(np.array([2.0, 3.0, 5.0]), 0.31), np.array(axes, dtype=float), np.empty(3)
+    commanded_vrp_into(vrp_ref, dcm_ref, dcm, gain, shifted, shift_factor, mask, force, out)
+    if shifted:
+        shift = shift_factor * (mask * force)
+        vrp_ref, dcm_ref = vrp_ref + shift, dcm_ref + shift
+    assert out.tobytes() == commanded_vrp(vrp_ref, dcm_ref, dcm, gain).tobytes()

@@ -8,7 +8,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from dcm_drake.method.observer import reference_shift_factor
-from dcm_drake.method.tracking import check_gain, commanded_vrp, tracking_gain
+from dcm_drake.method.tracking import check_gain, commanded_vrp_into, tracking_gain
 
 
 class DcmTrackingController(LeafSystem):
@@ -43,14 +43,17 @@ class DcmTrackingController(LeafSystem):
         self._shift_factor = None if mass is None else reference_shift_factor(mass, self._b)
         self._ports = [self.DeclareVectorInputPort(name, 3) for name in ("dcm_ref", "vrp_ref", "dcm")]
         self._force = self.DeclareVectorInputPort("perturbation_force", 3)
+        self._no_force, self._vrp_cmd = np.zeros(3), np.zeros(3)  # (scratch: SetFromVector copies it)
         self.DeclareVectorOutputPort("vrp_cmd", 3, self._calc)
 
     def _calc(self, context, output):
         dcm_ref_port, vrp_ref_port, dcm_port = self._ports
         dcm_ref, vrp_ref, dcm = dcm_ref_port.Eval(context), vrp_ref_port.Eval(context), dcm_port.Eval(context)
-        if self._force.HasValue(context):
-            if self._mass is None:
-                raise ValueError("perturbation_force is connected: construct with the robot's mass")
-            shift = self._shift_factor * (self._shift_mask * self._force.Eval(context))  # (47)-(49)
-            vrp_ref, dcm_ref = vrp_ref + shift, dcm_ref + shift
-        output.SetFromVector(commanded_vrp(vrp_ref, dcm_ref, dcm, self._gain))
+        shifted = self._force.HasValue(context)
+        if shifted and self._mass is None:
+            raise ValueError("perturbation_force is connected: construct with the robot's mass")
+        force = self._force.Eval(context) if shifted else self._no_force
+        # (24) on the references shifted by (47)-(49), into the scratch array (one compiled call).
+        commanded_vrp_into(vrp_ref, dcm_ref, dcm, self._gain, shifted, self._shift_factor or 0.0, self._shift_mask,
+                           force, self._vrp_cmd)
+        output.SetFromVector(self._vrp_cmd)

@@ -186,11 +186,13 @@ class DcmPlanner(LeafSystem):
         values, index, swing = self._sample(next_tick, offsets, plan)
         if offsets is not None and swing is not None:  # (the swing computed once, by _sample)
             self._replan_swing(plan, next_tick - self._start_time_s, index, swing, values[_FOOT_REFS], discrete_state)
-        if offsets is None and context.get_discrete_state(self._phase_state).GetAtIndex(0) == index:
+        same_phase = context.get_discrete_state(self._phase_state).GetAtIndex(0) == index
+        if not same_phase:
+            discrete_state.set_value(self._phase_state, np.array([float(index)]))
+        if same_phase and offsets is None:
             moving = _MOVING_IN_DOUBLE_SUPPORT if swing is None else _MOVING_IN_SINGLE_SUPPORT
         else:
             moving = range(len(values))
-            discrete_state.set_value(self._phase_state, np.array([float(index)]))
         # set_value: one call into Drake a group; from an array, as converting a list costs more.
         groups = self._state_groups
         for k in moving:
