@@ -361,6 +361,50 @@ def solve_on_active_set(H, g, A, bu, bl, active, at_upper, primal_tol, dual_tol,
     return True
 
 
+#: The outcomes of :func:`reduced_qp_on_active_set`.
+SINGULAR, NEEDS_SOLVER, SOLVED, NOT_FINITE = -1, 0, 1, 2
+
+
+@numba.njit(int64(
+    MAT_IN, VEC_IN, VEC_IN, MAT_IN, IDX, VEC_IN, VEC_IN, MAT, VEC,  # acceleration_cost
+    MAT_IN, VEC_IN, MAT_IN, MAT_IN, VEC_IN, IDX, IDX, IDX, IDX, IDX, MAT, MAT, MAT,  # eliminate_constrained
+    IDX, MAT_IN, MAT_IN, VEC_IN, MAT, MAT, MAT, VEC, MAT, VEC,  # reduced_problem
+    VEC_IN, int64, IDX, IDX, VEC_IN, VEC_IN, float64, float64, VEC_IN, VEC_IN, VEC, VEC,  # torque_and_limit_bounds
+    boolean, MAT_IN, IDX, BOOL_IN, float64, float64, VEC, MAT, MAT, MAT, VEC,  # solve_on_active_set
+    VEC, VEC, VEC, VEC), cache=True)  # recover_solution
+def reduced_qp_on_active_set(task_J, task_w, task_rhs, H_vv_const, joints, posture_w, posture_rhs, H_vv, g_v,
+                             M, h, Jc, foot_J, foot_rhs, fb, foot_rows, u, o, f_index, K, RHS, T_ext,
+                             act_rows, H_const, force_gradient, force_sum_des, W, MT, H, g, A_tau, tau_offset,
+                             tau_limits, tau_start, z_limited, j_limited, q_joints, v_joints, horizon, scale,
+                             limit_upper, limit_lower, bu, bl,
+                             try_active_set, A, active, at_upper, primal_tol, dual_tol, z, L, Y, S, lam,
+                             forces, vdot, tau, force_sum) -> int:
+    """A tick's QP in one call (the Python between the steps, and their dispatch, cost more than some
+    of them in a 1 kHz loop): :func:`acceleration_cost`, :func:`eliminate_constrained`,
+    :func:`reduced_problem` and :func:`torque_and_limit_bounds` assemble it (arguments in that
+    order); then, if ``try_active_set``, :func:`solve_on_active_set` on the last ``active`` set
+    (``Y``, ``S``, ``lam`` of at least its size) and :func:`recover_solution`. Returns ``SINGULAR``
+    (the elimination's ``K`` is), ``NEEDS_SOLVER`` (assembled; the last active set is not optimal
+    now, or was not tried), ``SOLVED`` (``forces``, ``vdot``, ``tau``, ``force_sum`` hold the
+    solution) or ``NOT_FINITE`` (solved, but not finite)."""
+    acceleration_cost(task_J, task_w, task_rhs, H_vv_const, joints, posture_w, posture_rhs, H_vv, g_v)
+    if not eliminate_constrained(M, h, Jc, foot_J, foot_rhs, fb, foot_rows, u, o, f_index, K, RHS, T_ext):
+        return SINGULAR
+    reduced_problem(H_vv, g_v, M, h, Jc, T_ext, u, o, f_index, act_rows, H_const, force_gradient, force_sum_des,
+                    W, MT, H, g, A_tau, tau_offset)
+    torque_and_limit_bounds(tau_offset, tau_limits, tau_start, z_limited, j_limited, q_joints, v_joints, horizon,
+                            scale, limit_upper, limit_lower, bu, bl)
+    m = active.shape[0]
+    if not try_active_set or m > z.shape[0]:
+        return NEEDS_SOLVER
+    if not solve_on_active_set(H, g, A, bu, bl, active, at_upper, primal_tol, dual_tol, z, L, Y[:, :m], S[:m, :m],
+                               lam[:m]):
+        return NEEDS_SOLVER
+    if not recover_solution(z, T_ext, u, o, f_index, A_tau, tau_offset, forces, vdot, tau, force_sum):
+        return NOT_FINITE
+    return SOLVED
+
+
 @numba.njit(cache=True)
 def all_finite(*arrays) -> bool:
     """True if no element of any of the (1-D) arrays is NaN or infinite."""

@@ -45,14 +45,13 @@ import daqp
 import numpy as np
 
 from dcm_drake.control.kernels import (  # noqa: F401 (orientation_pd, rotation_log: this module's API)
-    acceleration_cost,
-    eliminate_constrained,
+    NEEDS_SOLVER,
+    SINGULAR,
+    SOLVED,
     orientation_pd,
     recover_solution,
-    reduced_problem,
+    reduced_qp_on_active_set,
     rotation_log,
-    solve_on_active_set,
-    torque_and_limit_bounds,
 )
 
 #: DAQP's infinity: bounds at +-INF are never activated.
@@ -183,14 +182,6 @@ class _Configuration:
         self.active = np.flatnonzero(multipliers).astype(np.int64)
         self.at_upper = multipliers[self.active] > 0.0
 
-    def solve_on_last_active_set(self, primal_tol: float, dual_tol: float) -> bool:
-        """solve_on_active_set on the last active set (into ``z``); False if it is not optimal now."""
-        m = len(self.active)
-        if self.needs_setup or m > len(self.z):
-            return False
-        return solve_on_active_set(self.H, self.g, self.A, self.bu, self.bl, self.active, self.at_upper, primal_tol,
-                                   dual_tol, self.z, self.L, self.Y[:, :m], self.S[:m, :m], self.lam[:m])
-
 
 class WholeBodyQp:
     """Preallocated whole-body QP; :meth:`solve` fills it in place and calls DAQP.
@@ -282,7 +273,9 @@ class WholeBodyQp:
         self._H_vv_const[self.joints, self.joints] += posture_weights
         self._H_vv, self._g_v = np.zeros((self.nv, self.nv)), np.zeros(self.nv)
         self._configs = {}
-        self.t_assembly = self.t_solve = 0.0  # last solve's timings [s]
+        # The last solve's timings [s]: the compiled call (the assembly and, most ticks, the solve on
+        # the last active set), and DAQP's (0 when it was not called).
+        self.t_assembly = self.t_solve = 0.0
 
     def _configuration(self, contact) -> _Configuration:
         fast = isinstance(contact, np.ndarray) and contact.dtype == np.bool_
@@ -331,34 +324,33 @@ class WholeBodyQp:
         """
         t0 = time.perf_counter()
         c = self._configuration(contact)
-        # The cost in vdot (tasks, posture, regularisation), then vdot = T z + t from the equalities,
-        # then the cost and torque rows in z (kernels.py: compiled, see there why).
-        acceleration_cost(task_J, task_w, task_rhs, self._H_vv_const, self.joints, self._posture_w,
-                          posture_rhs, self._H_vv, self._g_v)
-        if not eliminate_constrained(M, h, Jc, foot_J, foot_rhs, self.fb, c.foot_rows, c.u, c.o,
-                                     c.f_index, c.K, c.rhs, c.T_ext):
-            self.t_assembly, self.t_solve = time.perf_counter() - t0, 0.0
-            return self._failed(-100)
-        reduced_problem(self._H_vv, self._g_v, M, h, Jc, c.T_ext, c.u, c.o, c.f_index, self.act,
-                        c.H_const, c.force_sum_gradient, force_sum_des, c.W, c.MT, c.H, c.g, c.A_tau,
-                        c.tau_offset)
         q, v = (q_joints, v_joints) if c.has_limits else (_NO_VALUE, _NO_VALUE)  # (may be None then)
-        torque_and_limit_bounds(c.tau_offset, self.tau_limits, c.b_tau.start, c.z_limited, c.j_limited,
-                                q, v, c.limit_horizon, c.limit_scale, c.limit_upper, c.limit_lower, c.bu, c.bl)
-
-        t1 = time.perf_counter()
-        self.t_assembly = t1 - t0
-        # Most ticks the last tick's active set is still optimal: then the KKT system on it gives
-        # the optimum (what DAQP, warm-started from that set, returns without an iteration) for a
-        # fraction of DAQP's update, which refactorises every constraint row.
-        if c.solve_on_last_active_set(self.primal_tol, self.dual_tol):
-            z, exitflag, iterations = c.z, 1, 0
-        else:
-            z, exitflag, iterations = self._solve_with_daqp(c)
-        self.t_solve = time.perf_counter() - t1
         forces, vdot, tau, force_sum = np.empty(self.nf), np.empty(self.nv), np.empty(self.n_act), np.empty(3)
-        if exitflag <= 0 or not recover_solution(z, c.T_ext, c.u, c.o, c.f_index, c.A_tau, c.tau_offset,
-                                                 forces, vdot, tau, force_sum):
+        # One compiled call (kernels.py, see there why): the cost in vdot (tasks, posture,
+        # regularisation), vdot = T z + t from the equalities, the cost and torque rows in z, their
+        # bounds; then, most ticks, the optimum: the last tick's active set is still optimal, and
+        # the KKT system on it gives what DAQP, warm-started from that set, returns without an
+        # iteration, for a fraction of DAQP's update (a refactorisation of every constraint row).
+        outcome = reduced_qp_on_active_set(
+            task_J, task_w, task_rhs, self._H_vv_const, self.joints, self._posture_w, posture_rhs, self._H_vv,
+            self._g_v, M, h, Jc, foot_J, foot_rhs, self.fb, c.foot_rows, c.u, c.o, c.f_index, c.K, c.rhs, c.T_ext,
+            self.act, c.H_const, c.force_sum_gradient, force_sum_des, c.W, c.MT, c.H, c.g, c.A_tau, c.tau_offset,
+            self.tau_limits, c.b_tau.start, c.z_limited, c.j_limited, q, v, c.limit_horizon, c.limit_scale,
+            c.limit_upper, c.limit_lower, c.bu, c.bl,
+            not c.needs_setup, c.A, c.active, c.at_upper, self.primal_tol, self.dual_tol, c.z, c.L, c.Y, c.S, c.lam,
+            forces, vdot, tau, force_sum)
+        t1 = time.perf_counter()
+        self.t_assembly, self.t_solve = t1 - t0, 0.0
+        if outcome == SINGULAR:
+            return self._failed(-100)
+        exitflag, iterations = 1, 0
+        if outcome == NEEDS_SOLVER:
+            z, exitflag, iterations = self._solve_with_daqp(c)
+            self.t_solve = time.perf_counter() - t1
+            if exitflag > 0 and recover_solution(z, c.T_ext, c.u, c.o, c.f_index, c.A_tau, c.tau_offset, forces,
+                                                 vdot, tau, force_sum):
+                outcome = SOLVED
+        if outcome != SOLVED:
             # Start this configuration from scratch next time (its active set may be corrupt).
             c.needs_setup = True
             return self._failed(exitflag, iterations)
