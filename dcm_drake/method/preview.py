@@ -191,6 +191,22 @@ class PhaseTable(NamedTuple):
         return start_dcms_flat(flat, self.weights[first_phase:])
 
 
+class Instant(NamedTuple):
+    """One time of a :class:`DcmTrajectory`, looked up (:meth:`DcmTrajectory.instant`): phase
+    ``phi``, local time ``tl``, whether held outside the plan, whether after its end (then at rest
+    on the last waypoint, and the weights are not used), ``sigma(tl)`` and the weights
+    ``(alpha, beta, gamma)`` of (10)."""
+
+    phi: int
+    tl: float
+    held: bool
+    after_end: bool
+    sigma: float
+    alpha: float
+    beta: float
+    gamma: float
+
+
 def _elementwise(method):
     """Lets a method of a scalar time also take an array of times, stacking the results."""
 
@@ -495,37 +511,77 @@ class DcmTrajectory:
         weights[phi], weights[phi + 1] = 1.0 - f, f
         return weights
 
+    def instant(self, t) -> "Instant":
+        """The :class:`Instant` at time ``t``: its phase lookup and the weights (10) there, which
+        :meth:`moved_references_at` and :meth:`dcm_weights_at` share (one lookup for both)."""
+        phi, tl, held = self.locate(t)
+        if held and t > 0.0:
+            return Instant(phi, tl, held, True, 0.0, 0.0, 0.0, 0.0)
+        sigma = polyval(self._sigma[self._kind[phi]], tl)
+        return Instant(phi, tl, held, False, sigma, *self._weights(phi, tl, sigma))
+
+    def offset_terms(self, phi: int, offsets) -> tuple:
+        """What waypoint ``offsets`` (n_wp, 3) add in phase ``phi``, as 9 Python floats: the phase's
+        start and end offsets, and what (23) adds through its end DCM ``xi_T`` (the product with
+        the map of (21)). A function of ``phi`` and ``offsets`` only: a caller whose offsets stay
+        may keep it for the phase."""
+        offsets = np.asarray(offsets, dtype=float)
+        (ax, ay, az), (ex, ey, ez) = offsets[phi : phi + 2].tolist()
+        mx, my, mz = (self.boundary_maps[1][phi] @ offsets).tolist()
+        return ax, ay, az, ex, ey, ez, mx, my, mz
+
     def moved_references(self, t, offsets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(vrp, dcm, dcm_dot)`` at time ``t`` of this trajectory with its waypoints moved by
         ``offsets`` (n_wp, 3): ``vrp(t) + vrp_weights(t) @ offsets``, and likewise for the DCM,
         exactly by linearity (27), with one phase lookup and without the weight vectors."""
-        phi, tl, held = self.locate(t)
-        if held and t > 0.0:
+        return self.moved_references_at(self.instant(t), offsets)
+
+    def moved_references_at(self, at: "Instant", offsets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`moved_references` at the :class:`Instant` ``at``."""
+        if at.after_end:
             return self._waypoints[-1] + offsets[-1], self._waypoints[-1] + offsets[-1], np.zeros(3)
         # On Python floats, coordinate by coordinate, but for the product with the map (23).
-        offsets, kind, (v0, dv, c, _) = np.asarray(offsets, dtype=float), self._kind[phi], self._phase_lists
-        v0, dv, c = v0[phi], dv[phi], c[phi]
-        f, sigma = polyval(self._f[kind], tl), polyval(self._sigma[kind], tl)
-        alpha, beta, gamma = self._weights(phi, tl, sigma)
-        (ax, ay, az), (ex, ey, ez) = offsets[phi : phi + 2].tolist()  # the phase's start and end offsets
-        mx, my, mz = (self.boundary_maps[1][phi] @ offsets).tolist()  # what (23) adds through xi_T
-        (x, y, z), (dx, dy, dz), (cx, cy, cz), g = v0, dv, c, 1.0 - f  # (unpacked: cheaper than loops)
-        vx, vy, vz = x + f * dx + (g * ax + f * ex), y + f * dy + (g * ay + f * ey), z + f * dz + (g * az + f * ez)
+        terms = self.offset_terms(at.phi, offsets)
+        x, y, z = self.moved_dcm_at(at, terms)
+        (vx, vy, vz), b = self._moved_vrp(at, terms), self.b
+        vrp, dcm = np.array([vx, vy, vz]), np.array([x, y, z])
+        return vrp, dcm, np.zeros(3) if at.held else np.array([(x - vx) / b, (y - vy) / b, (z - vz) / b])
+
+    def moved_dcm_at(self, at: "Instant", terms: tuple) -> list:
+        """The DCM (10) of :meth:`moved_references_at`, as 3 Python floats, for the
+        :meth:`offset_terms` ``terms`` of the instant's phase (after the end: the last offset)."""
+        if at.after_end:
+            return [w + m for w, m in zip(self._phase_lists[3], terms[3:6])]
+        phi, sigma, alpha, beta, gamma = at.phi, at.sigma, at.alpha, at.beta, at.gamma
+        v0, dv, c, _ = self._phase_lists
+        (x, y, z), (dx, dy, dz), (cx, cy, cz) = v0[phi], dv[phi], c[phi]  # (unpacked: cheaper than loops)
+        ax, ay, az, ex, ey, ez, mx, my, mz = terms
         x = x + sigma * dx + gamma * cx + (gamma * mx + alpha * ax + beta * ex)
         y = y + sigma * dy + gamma * cy + (gamma * my + alpha * ay + beta * ey)
         z = z + sigma * dz + gamma * cz + (gamma * mz + alpha * az + beta * ez)
-        vrp, dcm, b = np.array([vx, vy, vz]), np.array([x, y, z]), self.b
-        return vrp, dcm, np.zeros(3) if held else np.array([(x - vx) / b, (y - vy) / b, (z - vz) / b])
+        return [x, y, z]
+
+    def _moved_vrp(self, at: "Instant", terms: tuple) -> tuple[float, float, float]:
+        """The VRP (5) of :meth:`moved_references_at` (not after the end), as Python floats."""
+        phi = at.phi
+        f = polyval(self._f[self._kind[phi]], at.tl)
+        v0, dv, _, _ = self._phase_lists
+        (x, y, z), (dx, dy, dz), g = v0[phi], dv[phi], 1.0 - f
+        ax, ay, az, ex, ey, ez = terms[:6]
+        return x + f * dx + (g * ax + f * ex), y + f * dy + (g * ay + f * ey), z + f * dz + (g * az + f * ez)
 
     def dcm_weights(self, t) -> np.ndarray:
         """(n_wp,) scalar weights of each waypoint in ``dcm(t)``; ``A_xi(t) = kron(weights, I3)``."""
-        phi, tl, held = self.locate(t)
+        return self.dcm_weights_at(self.instant(t))
+
+    def dcm_weights_at(self, at: "Instant") -> np.ndarray:
+        """:meth:`dcm_weights` at the :class:`Instant` ``at``."""
         weights = np.zeros(self.n_waypoints)
-        if held and t > 0.0:
+        if at.after_end:
             weights[-1] = 1.0
             return weights
-        alpha, beta, gamma = self._weights(phi, tl)
-        weights += gamma * self.boundary_maps[1][phi]  # (23)
-        weights[phi] += alpha
-        weights[phi + 1] += beta
+        phi = at.phi
+        weights += at.gamma * self.boundary_maps[1][phi]  # (23)
+        weights[phi] += at.alpha
+        weights[phi + 1] += at.beta
         return weights

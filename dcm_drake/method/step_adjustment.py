@@ -40,6 +40,7 @@ import numpy as np
 from dcm_drake.method.walking_plan import Footstep, FootstepLimits, WalkingPlan
 
 HORIZONTAL = np.array([1.0, 1.0, 0.0])
+_HORIZONTAL_FLOATS = HORIZONTAL.tolist()
 _HORIZONTAL_PROJECTION = np.diag(HORIZONTAL).ravel()  # d_phi (35) = delta times this (row-major 3x3)
 
 
@@ -144,12 +145,23 @@ def references(trajectory, t: float, offsets: np.ndarray) -> tuple[np.ndarray, n
 
 def adjustment(footstep: ModifiableFootstep, xi_err) -> np.ndarray:
     """``dv_adj = A_adj xi_err`` (32), horizontal (flat ground)."""
-    return HORIZONTAL * np.asarray(xi_err, dtype=float) / footstep.s
+    return np.array(_adjustment_floats(footstep.s, np.asarray(xi_err, dtype=float).tolist()))
+
+
+def _adjustment_floats(s: float, xi_err: list) -> list:
+    """:func:`adjustment` on Python floats (it runs every tick): ``HORIZONTAL * xi_err / s``, the
+    same products and quotients, coordinate by coordinate."""
+    return [h * e / s for h, e in zip(_HORIZONTAL_FLOATS, xi_err)]
 
 
 def adaptation(trajectory, footstep: ModifiableFootstep, t: float) -> float:
     """``delta(t)`` with ``d_phi(t) = delta(t) I`` (34)-(35): ~0 after lift-off, 1 at touchdown."""
-    return float(trajectory.dcm_weights(t) @ footstep.weights) / footstep.s
+    return _adaptation_at(trajectory, footstep, trajectory.instant(t))
+
+
+def _adaptation_at(trajectory, footstep: ModifiableFootstep, at) -> float:
+    """:func:`adaptation` at the trajectory's :class:`~dcm_drake.method.preview.Instant` ``at``."""
+    return float(trajectory.dcm_weights_at(at) @ footstep.weights) / footstep.s
 
 
 def clamp_to_reach(position, stance: Footstep, side: str, limits: FootstepLimits) -> np.ndarray:
@@ -195,10 +207,15 @@ def reachable_adjustment(plan, footsteps, k, dv, adjustments, limits, shift_foll
 
 def _reachable(plan, k, dv, moved, limits) -> np.ndarray:
     """:func:`reachable_adjustment` with the footsteps moved by ``moved`` (:func:`footstep_positions_offsets`)."""
+    return np.array(_reachable_floats(plan, k, np.asarray(dv, dtype=float).tolist(), moved, limits))
+
+
+def _reachable_floats(plan, k, dv: list, moved, limits) -> list:
+    """:func:`_reachable` for ``dv`` given, and returned, as a list of Python floats."""
     # On Python floats (it runs every tick): the same sums as on the 3-vectors, coordinate by coordinate.
     step = plan.footsteps[k]
     own = moved[k].tolist()
-    position = [p + m + d for p, m, d in zip(step.pose, own, np.asarray(dv, dtype=float).tolist())]
+    position = [p + m + d for p, m, d in zip(step.pose, own, dv)]
     if k == 0:
         stance = stance_of(plan, 0, moved)
         stance_position, stance_yaw = stance.pose[:3], stance.yaw
@@ -206,7 +223,7 @@ def _reachable(plan, k, dv, moved, limits) -> np.ndarray:
         stance = plan.footsteps[k - 1]
         stance_position, stance_yaw = [p + m for p, m in zip(stance.pose, moved[k - 1].tolist())], stance.yaw
     clamped = _clamp_to_reach_floats(position, stance_position, stance_yaw, step.side, limits)
-    return np.array([c - p - m for c, p, m in zip(clamped, step.pose, own)])
+    return [c - p - m for c, p, m in zip(clamped, step.pose, own)]
 
 
 @dataclasses.dataclass
@@ -260,23 +277,29 @@ def dcm_error(plan, footsteps, t, dcm, adjustments) -> np.ndarray:
 
 def _dcm_error(trajectory, t, dcm, waypoint_moves) -> np.ndarray:
     """:func:`dcm_error` for the waypoints moved by ``waypoint_moves`` ((n_wp, 3), (29))."""
-    _, xi_ref, _ = references(trajectory, t, waypoint_moves)
-    return np.asarray(dcm, dtype=float) - xi_ref
+    at = trajectory.instant(t)
+    return np.array(_error_floats(dcm, trajectory.moved_dcm_at(at, trajectory.offset_terms(at.phi, waypoint_moves))))
+
+
+def _error_floats(dcm, xi_ref: list) -> list:
+    """``dcm - xi_ref`` (31) as Python floats, for the reference ``xi_ref`` given as such."""
+    return [d - r for d, r in zip(np.asarray(dcm, dtype=float).tolist(), xi_ref)]
 
 
 def clamped_adjustment(plan, footsteps, k, t, dcm, adjustments, limits, shift_following=False):
     """``(xi_err, dv)``: the DCM error (31) of the measured ``dcm`` at plan time ``t`` and footstep
     ``k``'s adjustment (32) for it, clamped to its reach (``adjustments``: those already made)."""
-    xi_err, _, dv = _clamped(plan, footsteps, k, t, dcm, _moved_by(footsteps, adjustments, shift_following), limits)
-    return xi_err, dv
-
-
-def _clamped(plan, footsteps, k, t, dcm, moved: _Moved, limits):
-    """:func:`clamped_adjustment` as ``(xi_err, dv before the clamp, dv)``, for what the adjustments
-    already made move (:func:`_moved_by`)."""
+    moved = _moved_by(footsteps, adjustments, shift_following)
     xi_err = _dcm_error(plan.trajectory, t, dcm, moved.waypoints)
-    wanted = adjustment(footsteps[k], xi_err)
-    return xi_err, wanted, _reachable(plan, k, wanted, moved.footsteps, limits)
+    _, dv = _clamped(plan, footsteps, k, xi_err.tolist(), moved.footsteps, limits)
+    return xi_err, np.array(dv)
+
+
+def _clamped(plan, footsteps, k, xi_err: list, moved_footsteps, limits) -> tuple[list, list]:
+    """``(dv before the clamp, dv)`` of :func:`clamped_adjustment` for the DCM error ``xi_err``, as
+    Python floats, with the footsteps moved by ``moved_footsteps`` (:func:`footstep_positions_offsets`)."""
+    wanted = _adjustment_floats(footsteps[k].s, xi_err)
+    return wanted, _reachable_floats(plan, k, wanted, moved_footsteps, limits)
 
 
 def _norm(vector: np.ndarray) -> float:
@@ -360,11 +383,12 @@ def handover_fade(tau: float, duration: float) -> float:
 
 
 NO_HANDOVER = np.r_[-np.inf, np.zeros(3)]  # hand-over state: (start time, VRP offset)
+OUTPUTS = ("dcm_adj", "vrp_adj", "dcm_adj_dot", "d_phi", "footstep_offsets")  # StepAdjustment.outputs' keys
 
 
-@dataclasses.dataclass(frozen=True)
-class AdjusterState:
-    """What step adjustment carries from one tick to the next.
+class AdjusterState(NamedTuple):
+    """What step adjustment carries from one tick to the next (a value: two are made every tick,
+    and a named tuple is made in a third of a frozen dataclass's time).
 
     Attributes:
         committed: (n_steps, 3) adjustments of the landed footsteps (frozen where they landed).
@@ -415,6 +439,8 @@ class StepAdjustment:
         self._footsteps = {plan.trajectory.durations.tobytes(): self.footsteps}
         self._plans = {}  # (plan, modifiable footsteps) by phase durations: plan_for's cache
         self._committed = None  # (footsteps, committed bytes, their _Moved): _moved_by_committed's memo
+        self._terms = None  # (trajectory, _Moved, phase, offset terms): _committed_dcm's memo
+        self._instant = None  # (trajectory, t, its Instant): _instant_of's memo
 
     def initial_state(self) -> AdjusterState:
         n = len(self.footsteps)
@@ -439,10 +465,22 @@ class StepAdjustment:
 
         What it leaves as it was, the new state holds as the same objects (the ``StepAdjuster``
         writes only what changed): states are values, never changed in place."""
-        t_out = t if t_out is None else t_out
+        return self._update(state, self.plan_for(state.durations), t, dcm, t if t_out is None else t_out)
+
+    def step(self, state: AdjusterState, t: float, dcm, t_out: float) -> tuple[AdjusterState, tuple]:
+        """:meth:`update` and then the :meth:`outputs` of its decision at ``t_out`` (as a tuple in the
+        order of ``OUTPUTS``): a tick of the ``StepAdjuster``, with one plan lookup when the timing stays."""
+        followed = self.plan_for(state.durations)
+        decided = self._update(state, followed, t, dcm, t_out)
+        if decided.durations is not state.durations:  # retimed: the plan of the new timing, as outputs finds it
+            followed = self.plan_for(decided.durations)
+        return decided, self._outputs(*followed, decided, t_out)
+
+    def _update(self, state: AdjusterState, followed: tuple, t: float, dcm, t_out: float) -> AdjusterState:
+        """:meth:`update` of ``state``, whose plan and modifiable footsteps are ``followed``."""
         n = len(self.footsteps)
         committed, dv, k, handover, durations = state.committed, state.dv, state.k, state.handover, state.durations
-        plan, footsteps = self.plan_for(durations)
+        plan, footsteps = followed
         old = None  # the references the last decision gives, if this tick changes the decision
         if k < n and t >= footsteps[k].touchdown_s:  # landed: freeze it, the next is modifiable
             committed = committed.copy()
@@ -453,8 +491,8 @@ class StepAdjustment:
         if k < n and t < footsteps[k].touchdown_s - self.freeze_s:
             xi_err, dv, clamped = self._adjustment(plan, footsteps, k, t, dcm, committed)
             if self.timing is not None and clamped:  # (unclamped, the step cancels it all itself)
-                hurried = hurried_plan(plan, footsteps, k, t, xi_err, dv, committed, self.limits, self.timing,
-                                       self.shift_following)
+                hurried = hurried_plan(plan, footsteps, k, t, np.array(xi_err), dv, committed, self.limits,
+                                       self.timing, self.shift_following)
                 if hurried is not None:  # what the fixed timing would give now, to hand over from
                     if old is None:
                         old = self._references(plan, footsteps, committed, k, dv, handover, t_out)
@@ -471,26 +509,47 @@ class StepAdjustment:
 
     def outputs(self, state: AdjusterState, t: float) -> dict:
         """The references adapted to ``state``'s adjustments (33) at plan time ``t``, ``d_phi`` (35)
-        and the footstep offsets, as the ``StepAdjuster`` ports name them."""
-        plan, footsteps = self.plan_for(state.durations)
-        n, k = len(footsteps), state.k
-        adjustments = _all_adjustments(state.committed, k, state.dv)
-        dcm, vrp, dcm_dot = self._references_of(plan, footsteps, adjustments, state.handover, t)
-        delta = adaptation(plan.trajectory, footsteps[k], t) if k < n else 0.0
-        return {
-            "dcm_adj": dcm,
-            "vrp_adj": vrp,
-            "dcm_adj_dot": dcm_dot,
-            "d_phi": delta * _HORIZONTAL_PROJECTION,
-            "footstep_offsets": footstep_positions_offsets(adjustments, self.shift_following).ravel(),
-        }
+        and the footstep offsets, as the ``StepAdjuster`` ports name them (``OUTPUTS``)."""
+        return dict(zip(OUTPUTS, self._outputs(*self.plan_for(state.durations), state, t)))
 
-    def _adjustment(self, plan, footsteps, k, t, dcm, committed) -> tuple[np.ndarray, np.ndarray, bool]:
-        """``(xi_err, dv, clamped)``: :func:`clamped_adjustment` and whether the clamp changed it."""
+    def _outputs(self, plan, footsteps, state: AdjusterState, t: float) -> tuple:
+        """:meth:`outputs` as a tuple, for the plan and modifiable footsteps of ``state``."""
+        k = state.k
+        adjustments = _all_adjustments(state.committed, k, state.dv)
+        at = self._instant_of(plan.trajectory, t)  # (one phase lookup for the references and d_phi)
+        dcm, vrp, dcm_dot = self._references_of(plan, footsteps, adjustments, state.handover, t, at)
+        delta = _adaptation_at(plan.trajectory, footsteps[k], at) if k < len(footsteps) else 0.0
+        offsets = footstep_positions_offsets(adjustments, self.shift_following).ravel()
+        return dcm, vrp, dcm_dot, delta * _HORIZONTAL_PROJECTION, offsets
+
+    def _adjustment(self, plan, footsteps, k, t, dcm, committed) -> tuple[list, np.ndarray, bool]:
+        """``(xi_err, dv, clamped)``: :func:`clamped_adjustment` (``xi_err`` as Python floats) and
+        whether the clamp changed it."""
         moved = self._moved_by_committed(footsteps, committed)
-        xi_err, wanted, dv = _clamped(plan, footsteps, k, t, dcm, moved, self.limits)
-        clamped = _norm(dv - wanted) > 1e-9  # (1e-9: the clamp's rounding)
-        return xi_err, dv, bool(clamped)
+        xi_err = _error_floats(dcm, self._committed_dcm(plan.trajectory, moved, t))
+        wanted, dv = _clamped(plan, footsteps, k, xi_err, moved.footsteps, self.limits)
+        clamped = _norm(np.array([a - b for a, b in zip(dv, wanted)])) > 1e-9  # (1e-9: the clamp's rounding)
+        return xi_err, np.array(dv), bool(clamped)
+
+    def _committed_dcm(self, trajectory, moved: _Moved, t: float) -> list:
+        """The DCM reference (10) at plan time ``t`` with the waypoints ``moved`` by the committed
+        adjustments, as Python floats. What those offsets add in the phase of ``t`` (the product
+        with the map (23)) is remembered for the last phase: it changes at phase changes and
+        touchdowns only. (Keyed on the trajectory and ``moved``, held, and the phase.)"""
+        at = self._instant_of(trajectory, t)
+        last = self._terms
+        if last is None or last[0] is not trajectory or last[1] is not moved or last[2] != at.phi:
+            last = self._terms = trajectory, moved, at.phi, trajectory.offset_terms(at.phi, moved.waypoints)
+        return trajectory.moved_dcm_at(at, last[3])
+
+    def _instant_of(self, trajectory, t: float):
+        """``trajectory.instant(t)``, remembered for the last time asked: the outputs of a tick are
+        for the time of the next tick's decision (``t_out``), which finds them here. (Keyed on the
+        trajectory, held, and the time.)"""
+        last = self._instant
+        if last is None or last[0] is not trajectory or last[1] != t:
+            last = self._instant = trajectory, t, trajectory.instant(t)
+        return last[2]
 
     def _moved_by_committed(self, footsteps, committed) -> _Moved:
         """:func:`_moved_by` the ``committed`` adjustments of ``footsteps``, remembered for the last
@@ -515,9 +574,11 @@ class StepAdjustment:
         what is left of a hand-over."""
         return self._references_of(plan, footsteps, _all_adjustments(committed, k, dv), handover, t)
 
-    def _references_of(self, plan, footsteps, adjustments, handover, t):
-        """:meth:`_references` for the footstep ``adjustments`` of :func:`_all_adjustments`."""
-        vrp, dcm, dcm_dot = references(plan.trajectory, t, waypoint_offsets(footsteps, adjustments))
+    def _references_of(self, plan, footsteps, adjustments, handover, t, at=None):
+        """:meth:`_references` for the footstep ``adjustments`` of :func:`_all_adjustments` (``at``:
+        the :class:`~dcm_drake.method.preview.Instant` of ``t``, if the caller has it)."""
+        at = plan.trajectory.instant(t) if at is None else at
+        vrp, dcm, dcm_dot = plan.trajectory.moved_references_at(at, waypoint_offsets(footsteps, adjustments))
         if t - handover[0] < self.blend_s:
             vrp = vrp + handover_fade(t - handover[0], self.blend_s) * handover[1:]
         return dcm, vrp, dcm_dot

@@ -105,17 +105,18 @@ class StepAdjuster(LeafSystem):
         # writes the state only after its last use of them.
         n = len(self._method.footsteps)
         committed, dv, k, durations, handover = (state.get_value(index) for index in self._state.values())
-        return AdjusterState(committed.reshape(-1, 3)[:n], dv, int(k[0]), durations, handover)
+        committed = committed.reshape(n, 3) if n else np.zeros((0, 3))  # (one entry, unused, without footsteps)
+        return AdjusterState(committed, dv, int(k[0]), durations, handover)
 
     def _update(self, context, state):
         # On the tick grid; the update at t_k stores the references for the next tick (see above).
         tick = round(context.get_time() / self._period)
         t, t_next = tick * self._period - self._start, (tick + 1) * self._period - self._start
         before = self._read(state)
-        decided = self._method.update(before, t, self._dcm.Eval(context), t_out=t_next)
-        for name, value in self._method.outputs(decided, t_next).items():
+        decided, outputs = self._method.step(before, t, self._dcm.Eval(context), t_next)
+        for index, value in zip(self._outputs.values(), outputs):  # (in the order of OUTPUTS)
             if value.size:
-                state.set_value(self._outputs[name], value)  # (set_value: one call into Drake a group)
+                state.set_value(index, value)  # (set_value: one call into Drake a group)
         # The update passes on what it does not change (the same objects), and the state to update
         # starts as the current state: only what changed is written.
         for name, index in self._state.items():
