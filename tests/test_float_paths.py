@@ -175,3 +175,61 @@ def test_references_into_is_evaluate_and_com_and_velocity(traj):
             assert out.tolist() == [x.tolist() for x in expected]
     with pytest.raises(ValueError, match="NaN"):
         traj.references_into(float("nan"), out)
+
+
+@settings(max_examples=40, deadline=None)
+@given(trajectories(), st.integers(0, 2**32 - 1))
+def test_moved_references_into_is_moved_references_and_dcm_weights(traj, seed):
+    """The step adjuster's compiled references of a moved plan (and the DCM's weights, for d_phi
+    (35)) are those of the float path, bit for bit, before, inside and after the plan."""
+    offsets = np.random.default_rng(seed).uniform(-0.1, 0.1, (traj.n_waypoints, 3))
+    out, weights = np.full((3, 3), np.nan), np.full(traj.n_waypoints, np.nan)
+    for t in times_of(traj, 17):
+        traj.moved_references_into(t, offsets, out, weights)
+        assert out.tolist() == [x.tolist() for x in traj.moved_references(t, offsets)]
+        assert weights.tolist() == traj.dcm_weights(t).tolist()
+    with pytest.raises(ValueError, match="NaN"):
+        traj.moved_references_into(float("nan"), offsets, out, weights)
+
+
+def _float_path_tick(method, state, t, dcm):
+    """One tick of ``method`` (a StepAdjustment) by its Python float and numpy functions, the forms
+    the compiled calls of ``step`` replaced: ``(dv, outputs)``."""
+    from dcm_drake.method import step_adjustment as sa
+
+    plan, footsteps = method.plan_for(state.durations)
+    k = state.k
+    if k < len(footsteps) and t < footsteps[k].touchdown_s - method.freeze_s:
+        _, dv = sa.clamped_adjustment(plan, footsteps, k, t, dcm, state.committed, method.limits,
+                                      method.shift_following)
+    else:
+        dv = state.dv
+    adjustments = sa._all_adjustments(state.committed, k, dv)
+    vrp, xi, xi_dot = sa.references(plan.trajectory, t, sa.waypoint_offsets(footsteps, adjustments))
+    delta = sa.adaptation(plan.trajectory, footsteps[k], t) if k < len(footsteps) else 0.0
+    moved = sa.footstep_positions_offsets(adjustments, method.shift_following)
+    return dv, [xi, vrp, xi_dot, delta * np.diag([1.0, 1.0, 0.0]).ravel(), moved.ravel()]
+
+
+@pytest.mark.parametrize("shift_following", [False, True])
+def test_the_step_adjusters_compiled_tick_is_its_float_path(shift_following):
+    """StepAdjustment.step (two compiled calls and numpy's products) decides and outputs what the
+    Python float functions give, bit for bit, through a walk with a pushed DCM: clamped and
+    unclamped adjustments, a step near the end, the frozen windows and the touchdowns."""
+    from dcm_drake.method.walking_plan import FootstepLimits
+
+    plan = plan_walk(4, step_length=0.2)
+    method = StepAdjustment(plan, FootstepLimits(), shift_following=shift_following)
+    state, rng = method.initial_state(), np.random.default_rng(3)
+    push = np.zeros(3)
+    for tick in range(int(plan.trajectory.duration / 2e-3) + 50):  # (past the end: held on the last waypoint)
+        t = tick * 2e-3
+        push = push + rng.normal(0.0, 2e-3, 3) * [1.0, 1.0, 0.1]  # a random walk of the DCM error
+        dcm = plan.trajectory.dcm(t) + push
+        decided, outputs = method.step(state, t, dcm, t)
+        if decided.k == state.k:  # (the float path does not commit touchdowns)
+            dv, expected = _float_path_tick(method, state, t, dcm)
+            assert decided.dv.tolist() == dv.tolist()
+            assert [x.tolist() for x in outputs] == [np.asarray(x, dtype=float).tolist() for x in expected]
+        assert [x.tolist() for x in outputs] == [x.tolist() for x in method.outputs(decided, t).values()]
+        state = decided

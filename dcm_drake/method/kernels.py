@@ -19,7 +19,7 @@ import math
 
 import numba
 import numpy as np
-from numba.types import boolean, float64, int64, void
+from numba.types import Tuple, boolean, float64, int64, void
 
 from dcm_drake._numba import BOOL_IN, IDX, MAT, MAT_IN, TEN_IN, VEC, VEC_IN
 
@@ -169,6 +169,26 @@ def polyval(coeffs, t) -> float:
     return result
 
 
+@numba.njit(Tuple((int64, float64, boolean))(float64, VEC_IN, VEC_IN), cache=True)
+def locate(t, starts, durations):
+    """``(phase, local time, held)`` at time ``t`` (not NaN), as
+    :meth:`~dcm_drake.method.preview.DcmTrajectory.locate` finds them: phase phi starts at
+    ``starts[phi]`` (``starts[-1]``: the end) and lasts ``durations[phi]``."""
+    n = durations.shape[0]
+    if t <= 0.0:
+        return 0, 0.0, t < 0.0
+    if t >= starts[n]:
+        return n - 1, durations[n - 1], t > starts[n]
+    low, high = 0, n  # the last phase starting at or before t
+    while high - low > 1:
+        middle = (low + high) // 2
+        if starts[middle] <= t:
+            low = middle
+        else:
+            high = middle
+    return low, t - starts[low], False
+
+
 @numba.njit(void(float64, VEC_IN, VEC_IN, IDX, TEN_IN, VEC_IN, MAT_IN, MAT_IN, MAT_IN, MAT_IN, VEC_IN, float64,
                  boolean, MAT), cache=True)
 def references_at(t, starts, durations, kinds, polynomials, decay, v0, dv, c, K, last, b, with_com, out):
@@ -180,19 +200,7 @@ def references_at(t, starts, durations, kinds, polynomials, decay, v0, dv, c, K,
     ``e^(-T/b)`` in row ``kinds[phi]``; ``v0``, ``dv``, ``c``: its coefficients of (10). Before the
     start the references rest at their start, after the end on the last waypoint ``last``."""
     n = durations.shape[0]
-    if t <= 0.0:  # (the phase lookup of DcmTrajectory.locate)
-        phi, tl, held = 0, 0.0, t < 0.0
-    elif t >= starts[n]:
-        phi, tl, held = n - 1, durations[n - 1], t > starts[n]
-    else:
-        low, high = 0, n  # the last phase starting at or before t
-        while high - low > 1:
-            middle = (low + high) // 2
-            if starts[middle] <= t:
-                low = middle
-            else:
-                high = middle
-        phi, tl, held = low, t - starts[low], False
+    phi, tl, held = locate(t, starts, durations)
     kind = kinds[phi]
     after_end = held and t > 0.0
     gamma = math.exp((tl - durations[phi]) / b)
@@ -228,6 +236,116 @@ def references_at(t, starts, durations, kinds, polynomials, decay, v0, dv, c, K,
         half_c = 0.5 * c[phi, i]
         out[3, i] = v0[phi, i] + rho * dv[phi, i] + rising * half_c + falling * K[phi, i]
         out[4, i] = rho_dot * dv[phi, i] + rising_rate * half_c - falling_rate * K[phi, i]
+
+
+@numba.njit(float64(float64, float64, float64), cache=True)
+def _clamp(value, low, high):
+    """``min(max(value, low), high)``, as Python's min and max compare (the first argument unless the
+    second is strictly beyond it)."""
+    value = low if low > value else value
+    return high if high < value else value
+
+
+@numba.njit(void(float64, VEC_IN, VEC_IN, VEC_IN, IDX, TEN_IN, VEC_IN, MAT_IN, MAT_IN, MAT_IN, VEC_IN, float64,
+                 MAT_IN, float64, VEC_IN, VEC_IN, VEC_IN, VEC_IN, boolean, float64, float64, float64, float64, float64,
+                 float64, MAT), cache=True)
+def clamped_adjustment(t, dcm, starts, durations, kinds, polynomials, sigma_end, v0, dv, c, last, b, terms, s, position,
+                       own, stance, stance_moved_by, stance_moved, stance_yaw, sign, max_forward, max_backward,
+                       min_width, max_width, out):
+    """A step adjuster's decision at time ``t`` for the measured ``dcm``, into the rows of ``out``:
+    the DCM error (31) against the reference moved by the committed adjustments, the adjustment
+    (32) ``HORIZONTAL * xi_err / s`` and that adjustment moved into the reach (the Python floats of
+    :func:`~dcm_drake.method.step_adjustment._clamped` and ``_clamp_to_reach_floats``, operation
+    for operation).
+
+    The trajectory as for :func:`references_at` (``sigma_end``: ``sigma(T)`` per row of
+    ``polynomials``), ``terms``: (n_phi, 9) the :meth:`~dcm_drake.method.preview.DcmTrajectory.offset_terms`
+    of the committed offsets in each phase. The footstep: its planned ``position``, ``own`` offset;
+    its stance foot at ``stance`` (plus ``stance_moved_by`` if ``stance_moved``) with yaw
+    ``stance_yaw``; ``sign`` +1 for a left footstep, -1 for a right one; the reach's limits."""
+    phi, tl, held = locate(t, starts, durations)
+    after_end = held and t > 0.0
+    kind = kinds[phi]
+    sigma = polyval(polynomials[3, kind], tl)
+    gamma = math.exp((tl - durations[phi]) / b)  # (10) as DcmTrajectory._weights computes them
+    alpha = 1.0 - sigma - gamma * (1.0 - sigma_end[kind])
+    beta = sigma - gamma * sigma_end[kind]
+    for i in range(3):
+        if after_end:  # at rest on the last waypoint, moved
+            reference = last[i] + terms[phi, 3 + i]
+        else:  # (10) moved by (23), as DcmTrajectory.moved_dcm_at
+            reference = v0[phi, i] + sigma * dv[phi, i] + gamma * c[phi, i] + (
+                gamma * terms[phi, 6 + i] + alpha * terms[phi, i] + beta * terms[phi, 3 + i])
+        out[0, i] = dcm[i] - reference
+        out[1, i] = ((1.0 if i < 2 else 0.0) * out[0, i]) / s  # HORIZONTAL * xi_err / s
+    # The reach around the stance foot, in its frame (_clamp_to_reach_floats).
+    x, y, z = (position[0] + own[0]) + out[1, 0], (position[1] + own[1]) + out[1, 1], (position[2] + own[2]) + out[1, 2]
+    sx, sy = stance[0], stance[1]
+    if stance_moved:
+        sx, sy = sx + stance_moved_by[0], sy + stance_moved_by[1]
+    co, si = math.cos(stance_yaw), math.sin(stance_yaw)
+    forward, lateral = co * (x - sx) + si * (y - sy), -si * (x - sx) + co * (y - sy)
+    forward = _clamp(forward, -max_backward, max_forward)
+    lateral = sign * _clamp(sign * lateral, min_width, max_width)
+    out[2, 0] = ((sx + co * forward - si * lateral) - position[0]) - own[0]
+    out[2, 1] = ((sy + si * forward + co * lateral) - position[1]) - own[1]
+    out[2, 2] = (z - position[2]) - own[2]
+
+
+@numba.njit(void(float64, VEC_IN, VEC_IN, IDX, TEN_IN, VEC_IN, MAT_IN, MAT_IN, MAT_IN, VEC_IN, float64, MAT_IN, VEC_IN,
+                 MAT_IN, MAT, VEC), cache=True)
+def moved_references(t, starts, durations, kinds, polynomials, sigma_end, v0, dv, c, last, b, offsets, through_end,
+                     end_map, out, weights):
+    """The references at time ``t`` (not NaN) of a trajectory with its waypoints moved by ``offsets``
+    (n_wp, 3), into the rows of ``out`` (VRP (5), DCM (10), its rate), and the DCM's weights of
+    each waypoint into ``weights`` (n_wp): the Python floats of
+    :meth:`~dcm_drake.method.preview.DcmTrajectory.moved_references_at` and the numpy operations
+    of ``dcm_weights_at``, operation for operation. The trajectory as for :func:`clamped_adjustment`;
+    ``end_map``: the map (21) to the phase end DCMs, ``through_end``: its row of the phase of ``t``
+    times ``offsets`` (numpy's product, which this does not redo)."""
+    phi, tl, held = locate(t, starts, durations)
+    n_wp = weights.shape[0]
+    if held and t > 0.0:  # after the end: at rest on the last waypoint, moved
+        for i in range(3):
+            out[0, i] = last[i] + offsets[n_wp - 1, i]
+            out[1, i], out[2, i] = out[0, i], 0.0
+        for j in range(n_wp):
+            weights[j] = 0.0
+        weights[n_wp - 1] = 1.0
+        return
+    kind = kinds[phi]
+    f, sigma = polyval(polynomials[0, kind], tl), polyval(polynomials[3, kind], tl)
+    gamma = math.exp((tl - durations[phi]) / b)  # (10) as DcmTrajectory._weights computes them
+    alpha = 1.0 - sigma - gamma * (1.0 - sigma_end[kind])
+    beta = sigma - gamma * sigma_end[kind]
+    g = 1.0 - f
+    for i in range(3):
+        x, d, start, end = v0[phi, i], dv[phi, i], offsets[phi, i], offsets[phi + 1, i]
+        vrp = x + f * d + (g * start + f * end)
+        dcm = x + sigma * d + gamma * c[phi, i] + (gamma * through_end[i] + alpha * start + beta * end)
+        out[0, i], out[1, i] = vrp, dcm
+        out[2, i] = 0.0 if held else (dcm - vrp) / b
+    for j in range(n_wp):  # (23): A_xi(t) = kron(weights, I3)
+        weights[j] = 0.0 + gamma * end_map[phi, j]
+    weights[phi] += alpha
+    weights[phi + 1] += beta
+
+
+@numba.njit(void(MAT_IN, int64, VEC_IN, boolean, MAT, MAT), cache=True)
+def adjusted_offsets(committed, k, dv, shift_following, adjustments, moved):
+    """Footstep ``k``'s adjustment ``dv`` on top of the ``committed`` ones, into ``adjustments``
+    (n_steps, 3; ``k >= n_steps``: none), and how far that moves each footstep into ``moved``: its
+    own adjustment plus, with ``shift_following``, those of every earlier footstep (numpy's cumsum
+    along the footsteps, sequential like it)."""
+    for row in range(committed.shape[0]):
+        for i in range(3):
+            adjustments[row, i] = committed[row, i]
+            if row == k:
+                adjustments[row, i] += dv[i]
+            if shift_following and row > 0:
+                moved[row, i] = moved[row - 1, i] + adjustments[row, i]
+            else:
+                moved[row, i] = adjustments[row, i]
 
 
 @numba.njit(float64(float64), cache=True)

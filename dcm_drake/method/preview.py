@@ -527,8 +527,39 @@ class DcmTrajectory:
         may keep it for the phase."""
         offsets = np.asarray(offsets, dtype=float)
         (ax, ay, az), (ex, ey, ez) = offsets[phi : phi + 2].tolist()
-        mx, my, mz = (self.boundary_maps[1][phi] @ offsets).tolist()
+        mx, my, mz = self._through_end(phi, offsets).tolist()
         return ax, ay, az, ex, ey, ez, mx, my, mz
+
+    def _through_end(self, phi: int, offsets: np.ndarray) -> np.ndarray:
+        """(3,) what waypoint ``offsets`` (n_wp, 3) add to phase ``phi``'s end DCM (21)."""
+        return self.boundary_maps[1][phi] @ offsets
+
+    def moved_references_into(self, t, offsets: np.ndarray, out: np.ndarray, weights: np.ndarray) -> None:
+        """:meth:`moved_references` into the rows of ``out`` (3, 3), and :meth:`dcm_weights` into
+        ``weights`` (n_wp), by one compiled call (``kernels.moved_references``: the same values)
+        and numpy's product with the map (23) (``offsets``: a float array)."""
+        t = float(t)
+        if t != t:
+            raise ValueError("time t is NaN")
+        phi = kernels.locate(t, self._starts, self._durations)[0]
+        kernels.moved_references(t, *self.evaluation_arrays, offsets, self._through_end(phi, offsets),
+                                 self.boundary_maps[1], out, weights)
+
+    def offset_terms_table(self, offsets) -> np.ndarray:
+        """(n_phi, 9): the :meth:`offset_terms` of every phase, each as that method computes it (for
+        a compiled evaluation that looks the phase up itself)."""
+        table = np.array([self.offset_terms(phi, offsets) for phi in range(self.n_phases)])
+        table.setflags(write=False)
+        return table
+
+    @functools.cached_property
+    def evaluation_arrays(self) -> tuple:
+        """``(starts, durations, kinds, polynomials, sigma_end, v0, dv, c, last waypoint, b)``: the
+        phases as a compiled evaluation at one time reads them (``kernels.clamped_adjustment``;
+        see :func:`~dcm_drake.method.kernels.references_at`)."""
+        table = self._table
+        return (self._starts, self._durations, table.kinds, table.poly.polynomials, table.poly.sigma_end, self._v0,
+                self._dv, self._c, self._waypoints[-1], self.b)
 
     def moved_references(self, t, offsets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(vrp, dcm, dcm_dot)`` at time ``t`` of this trajectory with its waypoints moved by

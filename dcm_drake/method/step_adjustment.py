@@ -37,6 +37,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from dcm_drake.method import kernels
 from dcm_drake.method.walking_plan import Footstep, FootstepLimits, WalkingPlan
 
 HORIZONTAL = np.array([1.0, 1.0, 0.0])
@@ -439,8 +440,7 @@ class StepAdjustment:
         self._footsteps = {plan.trajectory.durations.tobytes(): self.footsteps}
         self._plans = {}  # (plan, modifiable footsteps) by phase durations: plan_for's cache
         self._committed = None  # (footsteps, committed bytes, their _Moved): _moved_by_committed's memo
-        self._terms = None  # (trajectory, _Moved, phase, offset terms): _committed_dcm's memo
-        self._instant = None  # (trajectory, t, its Instant): _instant_of's memo
+        self._decision = None  # (plan, footsteps, _Moved, k, the kernel's data): _decision_data's memo
 
     def initial_state(self) -> AdjusterState:
         n = len(self.footsteps)
@@ -491,8 +491,8 @@ class StepAdjustment:
         if k < n and t < footsteps[k].touchdown_s - self.freeze_s:
             xi_err, dv, clamped = self._adjustment(plan, footsteps, k, t, dcm, committed)
             if self.timing is not None and clamped:  # (unclamped, the step cancels it all itself)
-                hurried = hurried_plan(plan, footsteps, k, t, np.array(xi_err), dv, committed, self.limits,
-                                       self.timing, self.shift_following)
+                hurried = hurried_plan(plan, footsteps, k, t, xi_err, dv, committed, self.limits, self.timing,
+                                       self.shift_following)
                 if hurried is not None:  # what the fixed timing would give now, to hand over from
                     if old is None:
                         old = self._references(plan, footsteps, committed, k, dv, handover, t_out)
@@ -513,43 +513,47 @@ class StepAdjustment:
         return dict(zip(OUTPUTS, self._outputs(*self.plan_for(state.durations), state, t)))
 
     def _outputs(self, plan, footsteps, state: AdjusterState, t: float) -> tuple:
-        """:meth:`outputs` as a tuple, for the plan and modifiable footsteps of ``state``."""
-        k = state.k
-        adjustments = _all_adjustments(state.committed, k, state.dv)
-        at = self._instant_of(plan.trajectory, t)  # (one phase lookup for the references and d_phi)
-        dcm, vrp, dcm_dot = self._references_of(plan, footsteps, adjustments, state.handover, t, at)
-        delta = _adaptation_at(plan.trajectory, footsteps[k], at) if k < len(footsteps) else 0.0
-        offsets = footstep_positions_offsets(adjustments, self.shift_following).ravel()
-        return dcm, vrp, dcm_dot, delta * _HORIZONTAL_PROJECTION, offsets
+        """:meth:`outputs` as a tuple, for the plan and modifiable footsteps of ``state``: by two
+        compiled calls (``kernels.adjusted_offsets``, ``kernels.moved_references``) around numpy's
+        products with ``S_adj`` (29) and the maps (23), the same values as :func:`_all_adjustments`,
+        :func:`footstep_positions_offsets`, :meth:`_references_of` and :func:`adaptation`."""
+        k, trajectory = state.k, plan.trajectory
+        committed = state.committed
+        adjustments, moved = np.empty(committed.shape), np.empty(committed.shape)
+        kernels.adjusted_offsets(committed, k, state.dv, self.shift_following, adjustments, moved)
+        references, weights = np.empty((3, 3)), np.empty(trajectory.n_waypoints)
+        trajectory.moved_references_into(t, waypoint_offsets(footsteps, adjustments), references, weights)
+        vrp, dcm, dcm_dot = references
+        vrp = self._handed_over(vrp, state.handover, t)
+        delta = float(weights @ footsteps[k].weights) / footsteps[k].s if k < len(footsteps) else 0.0  # (34)-(35)
+        return dcm, vrp, dcm_dot, delta * _HORIZONTAL_PROJECTION, moved.ravel()
 
-    def _adjustment(self, plan, footsteps, k, t, dcm, committed) -> tuple[list, np.ndarray, bool]:
-        """``(xi_err, dv, clamped)``: :func:`clamped_adjustment` (``xi_err`` as Python floats) and
-        whether the clamp changed it."""
+    def _adjustment(self, plan, footsteps, k, t, dcm, committed) -> tuple[np.ndarray, np.ndarray, bool]:
+        """``(xi_err, dv, clamped)``: :func:`clamped_adjustment` and whether the clamp changed it, by
+        one compiled call (``kernels.clamped_adjustment``: the Python floats of :func:`_clamped`)."""
         moved = self._moved_by_committed(footsteps, committed)
-        xi_err = _error_floats(dcm, self._committed_dcm(plan.trajectory, moved, t))
-        wanted, dv = _clamped(plan, footsteps, k, xi_err, moved.footsteps, self.limits)
-        clamped = _norm(np.array([a - b for a, b in zip(dv, wanted)])) > 1e-9  # (1e-9: the clamp's rounding)
-        return xi_err, np.array(dv), bool(clamped)
+        out, limits = np.empty((3, 3)), self.limits
+        kernels.clamped_adjustment(float(t), np.asarray(dcm, dtype=float), *self._decision_data(plan, footsteps, moved, k),
+                                   limits.max_forward_m, limits.max_backward_m, limits.min_width_m, limits.max_width_m,
+                                   out)
+        xi_err, wanted, dv = out
+        clamped = _norm(dv - wanted) > 1e-9  # (1e-9: the clamp's rounding)
+        return xi_err, dv, bool(clamped)
 
-    def _committed_dcm(self, trajectory, moved: _Moved, t: float) -> list:
-        """The DCM reference (10) at plan time ``t`` with the waypoints ``moved`` by the committed
-        adjustments, as Python floats. What those offsets add in the phase of ``t`` (the product
-        with the map (23)) is remembered for the last phase: it changes at phase changes and
-        touchdowns only. (Keyed on the trajectory and ``moved``, held, and the phase.)"""
-        at = self._instant_of(trajectory, t)
-        last = self._terms
-        if last is None or last[0] is not trajectory or last[1] is not moved or last[2] != at.phi:
-            last = self._terms = trajectory, moved, at.phi, trajectory.offset_terms(at.phi, moved.waypoints)
-        return trajectory.moved_dcm_at(at, last[3])
-
-    def _instant_of(self, trajectory, t: float):
-        """``trajectory.instant(t)``, remembered for the last time asked: the outputs of a tick are
-        for the time of the next tick's decision (``t_out``), which finds them here. (Keyed on the
-        trajectory, held, and the time.)"""
-        last = self._instant
-        if last is None or last[0] is not trajectory or last[1] != t:
-            last = self._instant = trajectory, t, trajectory.instant(t)
-        return last[2]
+    def _decision_data(self, plan, footsteps, moved: _Moved, k: int) -> tuple:
+        """What ``kernels.clamped_adjustment`` reads of the plan, of footstep ``k`` and its stance foot,
+        and of the committed adjustments (``moved``; what they add in each phase, (23)), between the
+        time and DCM and the reach's limits. Remembered for the last ones: they change at touchdowns
+        only. (Keyed on the plan, footsteps and ``moved``, held, and ``k``.)"""
+        last = self._decision
+        if last is None or last[0] is not plan or last[1] is not footsteps or last[2] is not moved or last[3] != k:
+            trajectory, step, offsets = plan.trajectory, plan.footsteps[k], moved.footsteps
+            stance = stance_of(plan, 0, offsets) if k == 0 else plan.footsteps[k - 1]  # (the initial feet stay)
+            data = (*trajectory.evaluation_arrays, trajectory.offset_terms_table(moved.waypoints), footsteps[k].s,
+                    step.position, offsets[k], stance.position, offsets[k - 1], k > 0, stance.yaw,
+                    1.0 if step.side == "left" else -1.0)
+            last = self._decision = plan, footsteps, moved, k, data
+        return last[4]
 
     def _moved_by_committed(self, footsteps, committed) -> _Moved:
         """:func:`_moved_by` the ``committed`` adjustments of ``footsteps``, remembered for the last
@@ -574,14 +578,16 @@ class StepAdjustment:
         what is left of a hand-over."""
         return self._references_of(plan, footsteps, _all_adjustments(committed, k, dv), handover, t)
 
-    def _references_of(self, plan, footsteps, adjustments, handover, t, at=None):
-        """:meth:`_references` for the footstep ``adjustments`` of :func:`_all_adjustments` (``at``:
-        the :class:`~dcm_drake.method.preview.Instant` of ``t``, if the caller has it)."""
-        at = plan.trajectory.instant(t) if at is None else at
-        vrp, dcm, dcm_dot = plan.trajectory.moved_references_at(at, waypoint_offsets(footsteps, adjustments))
+    def _references_of(self, plan, footsteps, adjustments, handover, t):
+        """:meth:`_references` for the footstep ``adjustments`` of :func:`_all_adjustments`."""
+        vrp, dcm, dcm_dot = references(plan.trajectory, t, waypoint_offsets(footsteps, adjustments))
+        return dcm, self._handed_over(vrp, handover, t), dcm_dot
+
+    def _handed_over(self, vrp, handover, t: float):
+        """The VRP reference plus what is left at plan time ``t`` of the ``handover`` (start, offset)."""
         if t - handover[0] < self.blend_s:
             vrp = vrp + handover_fade(t - handover[0], self.blend_s) * handover[1:]
-        return dcm, vrp, dcm_dot
+        return vrp
 
 
 def _all_adjustments(committed, k, dv) -> np.ndarray:
