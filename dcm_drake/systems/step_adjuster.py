@@ -86,6 +86,9 @@ class StepAdjuster(LeafSystem):
             self._outputs[name] = self.DeclareDiscreteState(BasicVector(value))
             self.DeclareStateOutputPort(name, self._outputs[name])
         self.DeclareStateOutputPort("dv_adj", self._state["dv"])
+        self._n = n
+        self._groups = tuple(self._state.values())  # in the order of AdjusterState's fields
+        self._output_groups = tuple(self._outputs.values())  # in the order of StepAdjustment.outputs
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
     @property
@@ -103,8 +106,8 @@ class StepAdjuster(LeafSystem):
     def _read(self, state) -> AdjusterState:
         # get_value gives read-only views: the method never changes a state in place, and this update
         # writes the state only after its last use of them.
-        n = len(self._method.footsteps)
-        committed, dv, k, durations, handover = (state.get_value(index) for index in self._state.values())
+        n = self._n
+        committed, dv, k, durations, handover = map(state.get_value, self._groups)
         committed = committed.reshape(n, 3) if n else np.zeros((0, 3))  # (one entry, unused, without footsteps)
         return AdjusterState(committed, dv, int(k[0]), durations, handover)
 
@@ -114,14 +117,13 @@ class StepAdjuster(LeafSystem):
         t, t_next = tick * self._period - self._start, (tick + 1) * self._period - self._start
         before = self._read(state)
         decided, outputs = self._method.step(before, t, self._dcm.Eval(context), t_next)
-        for index, value in zip(self._outputs.values(), outputs):  # (in the order of OUTPUTS)
+        for index, value in zip(self._output_groups, outputs):
             if value.size:
                 state.set_value(index, value)  # (set_value: one call into Drake a group)
         # The update passes on what it does not change (the same objects), and the state to update
         # starts as the current state: only what changed is written.
-        for name, index in self._state.items():
-            value = getattr(decided, name)
-            if value is not getattr(before, name):
+        for index, value, old in zip(self._groups, decided, before):
+            if value is not old:
                 value = np.asarray(value, dtype=float).reshape(-1)  # (k: an int)
                 if value.size:
                     state.set_value(index, value)
