@@ -81,19 +81,30 @@ def test_sample_and_state_agree_in_a_bare_context(plan):
     np.testing.assert_allclose(expected["foot_refs"][3:9], 0.0)
 
 
-def test_every_stored_output_is_the_sample_at_the_next_tick(plan):
+@pytest.mark.parametrize("moved", [False, True])
+def test_every_stored_output_is_the_sample_at_the_next_tick(plan, moved):
     """Within a contact phase the update rewrites only what changes (the rest stays in the
     context): at every tick of a walk, through every phase switch, each output is still exactly
-    what sample() gives."""
+    what sample() gives -- also with moved footsteps (but for the swing, which is then replanned
+    from the last tick's)."""
     planner = DcmPlanner(plan, start_time_s=0.2)
     simulator = Simulator(planner)
     context = simulator.get_context()
-    ports = [planner.GetOutputPort(name) for name in PORTS]
+    offsets = np.zeros((len(plan.footsteps), 3))
+    if moved:
+        offsets[1] = [0.03, -0.02, 0.0]
+        planner.GetInputPort("footstep_offsets").FixValue(context, offsets.ravel())
+    names = [name for name in PORTS if not (moved and name in ("foot_refs", "torso_rpy_ref"))]
+    ports = [planner.GetOutputPort(name) for name in names]
     phases_seen = set()
-    for k in range(int((plan.trajectory.duration + 0.5) / 1e-3)):
+    n_ticks = int((plan.trajectory.duration + 0.5) / 1e-3)
+    for k in range(n_ticks):
+        if moved and k == n_ticks // 3:  # the footsteps move again, in the middle of a phase
+            offsets[:] = [-0.02, 0.04, 0.0]
+            planner.GetInputPort("footstep_offsets").FixValue(context, offsets.ravel())
         simulator.AdvanceTo((k + 0.5) * 1e-3)
-        expected = planner.sample((k + 1) * 1e-3)
-        for name, port in zip(PORTS, ports):
+        expected = planner.sample((k + 1) * 1e-3, offsets if moved else None)
+        for name, port in zip(names, ports):
             np.testing.assert_array_equal(port.Eval(context), expected[name], err_msg=f"{name} at tick {k}")
         phases_seen.add(plan.contact_phase_index((k + 1) * 1e-3 - 0.2))
     assert len(phases_seen) == len(plan.contact_schedule)

@@ -27,9 +27,11 @@ OUTPUT_SIZES = {
 
 _FOOT_REFS = list(OUTPUT_SIZES).index("foot_refs")  # its place in the values _sample returns
 # The outputs that change within a contact phase (places in _sample's values) when no footstep
-# moves: in double support the references alone, in single support also the swing's.
+# moves: in double support the references alone, in single support also the swing's ...
 _MOVING_IN_DOUBLE_SUPPORT = (0, 1, 2, 3, 4)
 _MOVING_IN_SINGLE_SUPPORT = _MOVING_IN_DOUBLE_SUPPORT + (_FOOT_REFS, _FOOT_REFS + 1, _FOOT_REFS + 2)
+# ... and when footsteps move: all but the contact state.
+_MOVING_WITH_OFFSETS = tuple(k for k in range(len(OUTPUT_SIZES)) if k != list(OUTPUT_SIZES).index("contact_state"))
 
 # A hurried swing comes down this long before its touchdown: a fast descent tracks a few mm high,
 # and a foot still in the air when the controller counts it in contact is pushed away.
@@ -189,10 +191,12 @@ class DcmPlanner(LeafSystem):
         same_phase = context.get_discrete_state(self._phase_state).GetAtIndex(0) == index
         if not same_phase:
             discrete_state.set_value(self._phase_state, np.array([float(index)]))
-        if same_phase and offsets is None:
-            moving = _MOVING_IN_DOUBLE_SUPPORT if swing is None else _MOVING_IN_SINGLE_SUPPORT
-        else:
+        if not same_phase:
             moving = range(len(values))
+        elif offsets is not None:
+            moving = _MOVING_WITH_OFFSETS
+        else:
+            moving = _MOVING_IN_DOUBLE_SUPPORT if swing is None else _MOVING_IN_SINGLE_SUPPORT
         # set_value: one call into Drake a group; from an array, as converting a list costs more.
         groups = self._state_groups
         for k in moving:

@@ -50,6 +50,7 @@ class ExternalPushes(LeafSystem):
         # SpatialForce costs more than all the rest of the evaluation: it is made only for a new force.
         self._forces_set = [None] * len(self._applied_forces)
         self._push_cache = [(None, None)] * len(self._pushes)  # per push: (key, force) of _push_forces
+        self._key_formats = [struct.Struct(f"{1 + len(push.force_N)}d") for push in self._pushes]
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._applied = self.DeclareVectorInputPort("applied_force", 3)
         # The forces are a function of time (when there are pushes) and of ``applied_force`` only:
@@ -74,7 +75,7 @@ class ExternalPushes(LeafSystem):
         forces = []
         for i, push in enumerate(self._pushes):
             scale = push.scale(t)
-            key = struct.pack(f"{1 + len(push.force_N)}d", scale, *push.force_N)  # (exact bytes)
+            key = self._key_formats[i].pack(scale, *push.force_N)  # (exact bytes)
             if self._push_cache[i][0] != key:
                 self._push_cache[i] = key, scale * np.asarray(push.force_N, dtype=float)  # (as forces_at)
             forces.append(self._push_cache[i][1])
