@@ -73,17 +73,24 @@ def main():
     timed_costs = {name: [] for name in args.scenarios}
     per_tick = {name: {} for name in args.scenarios}
     ticks = args.seconds / CONTROL_PERIOD
-    for _ in range(args.repeats):
-        costs["baseline"].append(costs_per_sim_second(
-            pd, args.seconds, lambda ctx: plant.SetPositions(plant.GetMyContextFromRoot(ctx), q0)))
+    def run_untimed():
         for name, diagram in diagrams.items():
             costs[name].append(costs_per_sim_second(diagram, args.seconds))
+
+    def run_timed():
         for name, diagram in timed_diagrams.items():
             timed_costs[name].append(costs_per_sim_second(diagram, args.seconds))
             seconds = _system_timers.by_name()
             seconds[PLANT] = timed_costs[name][-1][1] * args.seconds - sum(seconds.values())
             for system, value in seconds.items():
                 per_tick[name].setdefault(system, []).append(value / ticks)
+
+    for round_ in range(args.repeats):
+        costs["baseline"].append(costs_per_sim_second(
+            pd, args.seconds, lambda ctx: plant.SetPositions(plant.GetMyContextFromRoot(ctx), q0)))
+        # (The two sets in alternating order, round by round: neither always runs first.)
+        for run in (run_untimed, run_timed) if round_ % 2 == 0 else (run_timed, run_untimed):
+            run()
 
     def median(values):
         return statistics.median(values)
