@@ -9,7 +9,8 @@ ticks (``np.linalg.solve`` alone: 14 us in a loop, 60 us a tick in ``stand``). A
 functions with a few kilobytes of code do it all (the QP's assembly: about 117 -> 45 us a tick).
 
 The compiled code is cached (:mod:`dcm_drake._numba`): the first process to import this
-module compiles it (about ten seconds), later ones load it (a fraction of a second).
+module compiles it (some kernels twice, see :func:`dcm_drake._numba.both_layouts`; the package's
+kernels take about half a minute in all), later ones load it (a fraction of a second).
 """
 
 from __future__ import annotations
