@@ -6,8 +6,8 @@ any layout, so a first call in the middle of a simulation (the first swing) cost
 What a kernel only reads may be a read-only array (Drake returns some), what it writes may not.
 The heaviest kernels are compiled twice (:func:`both_layouts`): for C-contiguous arrays, the
 controllers' own, whose inner loops LLVM vectorises (it cannot when a row's stride is unknown),
-and for any layout. The compiled code is cached in ``dcm_drake.resources.cache_dir() / "numba"`` (or numba's own
-``NUMBA_CACHE_DIR`` if set), not in the installed package.
+and for any layout. The compiled code is cached in ``dcm_drake.resources.cache_dir() / "numba"``
+(or numba's own ``NUMBA_CACHE_DIR`` if set), not in the installed package.
 """
 
 import numba

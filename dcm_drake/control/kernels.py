@@ -318,14 +318,11 @@ def solve_on_active_set(H, g, A, bu, bl, active, at_upper, primal_tol, dual_tol,
     for i in range(nz):  # z holds u = L^-1 g for now
         z[i] = g[i]
     _forward_in_place(L, z, nz)
-    column = np.empty(nz)
-    for a in range(m):
-        k = active[a]
+    for a in range(m):  # (each column of Y in place: no array allocated)
+        k, column = active[a], Y[:, a]
         for i in range(nz):
             column[i] = (1.0 if i == k else 0.0) if k < n_simple else A[k - n_simple, i]
         _forward_in_place(L, column, nz)
-        for i in range(nz):
-            Y[i, a] = column[i]
     for a in range(m):  # S = Y^T Y; lam = -(b_W + Y^T u)
         for b in range(a + 1):
             value = 0.0
@@ -617,15 +614,21 @@ def posture_rows(x, q_index, v_index, q_nominal, kp, kd, q_joints, v_joints, rhs
         rhs[j] = kp * (q_nominal[j] - q) - kd * qd
 
 
+@numba.njit(void(VEC_IN, VEC_IN, VEC_IN, float64, VEC_IN, VEC), cache=True)
+def desired_force_sum(com, vrp_cmd, perturbation, force_gain, weight_force, force):
+    """The desired contact-force sum ``F_des = (m / b^2)(x - vrp_cmd) - m g_vec - F_hat`` into
+    ``force`` (``force_gain`` is m / b^2, ``weight_force`` -m g_vec): what
+    :func:`~dcm_drake.method.observer.compensated_contact_force` gives, operation for operation."""
+    for k in range(3):
+        force[k] = force_gain * (com[k] - vrp_cmd[k]) + weight_force[k] - perturbation[k]
+
+
 @numba.njit(void(VEC_IN, VEC_IN, VEC_IN, int64, VEC_IN, VEC_IN, VEC_IN, float64, VEC_IN, VEC, VEC), cache=True)
 def bias_and_force_sum(damping, v, model_h, base_row, perturbation, com, vrp_cmd, force_gain, weight_force, h, force):
     """The dynamics' ``h = C v - tau_g + D v`` less the perturbation ``F_hat`` on the floating base's
-    linear rows from ``base_row`` on (into ``h``), and the desired contact-force sum
-    ``F_des = (m / b^2)(x - vrp_cmd) - m g_vec - F_hat`` (into ``force``; ``force_gain`` is m / b^2,
-    ``weight_force`` -m g_vec): what
-    :func:`~dcm_drake.method.observer.compensated_contact_force` gives, operation for operation."""
+    linear rows from ``base_row`` on (into ``h``), and :func:`desired_force_sum` (into ``force``)."""
     for i in range(h.shape[0]):
         h[i] = damping[i] * v[i] + model_h[i]
     for k in range(3):
         h[base_row + k] -= perturbation[k]
-        force[k] = force_gain * (com[k] - vrp_cmd[k]) + weight_force[k] - perturbation[k]
+    desired_force_sum(com, vrp_cmd, perturbation, force_gain, weight_force, force)

@@ -1,7 +1,8 @@
 """The momentum-based disturbance observer (42)-(46) and its use in the DCM controller (47)-(49).
 
-Pure numpy (and one numba kernel, :func:`observer_tick`). The observer compares the measured linear momentum ``m xdot`` with an estimate
-``p_hat`` that integrates the known force and the current perturbation estimate:
+Pure numpy (and one numba kernel, :func:`observer_tick`). The observer compares the measured
+linear momentum ``m xdot`` with an estimate ``p_hat`` that integrates the known force and the
+current perturbation estimate:
 
     F_hat,k   = k_F (m xdot_k - p_hat,k)                                           (45)
     p_hat,k+1 = p_hat,k + (F_known,k + F_hat,k) dt ,    p_hat,0 = m xdot_0           (46)

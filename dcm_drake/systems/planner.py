@@ -191,7 +191,6 @@ class DcmPlanner(LeafSystem):
         same_phase = context.get_discrete_state(self._phase_state).GetAtIndex(0) == index
         if not same_phase:
             discrete_state.set_value(self._phase_state, np.array([float(index)]))
-        if not same_phase:
             moving = range(len(values))
         elif offsets is not None:
             moving = _MOVING_WITH_OFFSETS

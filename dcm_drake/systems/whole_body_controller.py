@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dcm_drake.control.kernels import all_finite, bias_and_force_sum, posture_rows, task_rows
+from dcm_drake.control.kernels import all_finite, bias_and_force_sum, desired_force_sum, posture_rows, task_rows
 from dcm_drake.control.qp import ContactSurface, WholeBodyQp, rpy_to_rotation
 from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.method.walking_plan import SIDES
@@ -347,10 +347,11 @@ class WholeBodyController(LeafSystem):
     def desired_contact_force(self, com, vrp_cmd, perturbation=None) -> np.ndarray:
         """F_contact = (m / b^2)(x - vrp_cmd) - m g_vec - F_hat [N] (F_hat: ``perturbation``): what
         :func:`~dcm_drake.method.observer.compensated_contact_force` gives, with its constant
-        factor and term computed once (it runs every tick)."""
-        force = self._force_gain * (np.asarray(com, dtype=float) - np.asarray(vrp_cmd, dtype=float)) + self._weight_force
-        if perturbation is not None and perturbation is not self._zero3:
-            force -= perturbation
+        factor and term computed once: the tick's ``F_des`` (``kernels.desired_force_sum``)."""
+        force = np.empty(3)
+        perturbation = self._zero3 if perturbation is None else np.asarray(perturbation, dtype=float)
+        desired_force_sum(np.asarray(com, dtype=float), np.asarray(vrp_cmd, dtype=float), perturbation,
+                          self._force_gain, self._weight_force, force)
         return force
 
     def _update(self, context, discrete_state):
@@ -417,8 +418,9 @@ class WholeBodyController(LeafSystem):
         t0 = time.perf_counter()
         p = self._params
         # (No copies for the ports' float arrays: asarray returns them as they are.)
-        x, vrp_cmd, perturbation = np.asarray(x, dtype=float), np.asarray(vrp_cmd, dtype=float), np.asarray(perturbation, dtype=float)
-        rpy_ref, contact = np.asarray(rpy_ref, dtype=float), np.asarray(contact, dtype=bool)
+        x, vrp_cmd = np.asarray(x, dtype=float), np.asarray(vrp_cmd, dtype=float)
+        perturbation, rpy_ref = np.asarray(perturbation, dtype=float), np.asarray(rpy_ref, dtype=float)
+        contact = np.asarray(contact, dtype=bool)
         model = self._kinematics.tree_state(x)
         tree = self._kinematics.tree
         v = x[self._nq:]
