@@ -241,7 +241,8 @@ def test_commanded_vrp_into_is_the_numpy_law_bit_for_bit(vrp_ref, dcm_ref, dcm, 
 @given(trajectories(), st.integers(0, 2**32 - 1))
 def test_moved_references_into_is_moved_references_and_dcm_weights(traj, seed):
     """The step adjuster's compiled references of a moved plan (and the DCM's weights, for d_phi
-    (35)) are those of the float path, bit for bit, before, inside and after the plan."""
+    (35)) are those of the float path, bit for bit, before, inside and after the plan (where numpy's
+    BLAS sums the end map's product as ``kernels._row_times`` does, as on our machine)."""
     offsets = np.random.default_rng(seed).uniform(-0.1, 0.1, (traj.n_waypoints, 3))
     out, weights = np.full((3, 3), np.nan), np.full(traj.n_waypoints, np.nan)
     for t in times_of(traj, 17):
@@ -273,9 +274,11 @@ def _float_path_tick(method, state, t, dcm):
 
 @pytest.mark.parametrize("shift_following", [False, True])
 def test_the_step_adjusters_compiled_tick_is_its_float_path(shift_following):
-    """StepAdjustment.step (two compiled calls and numpy's products) decides and outputs what the
-    Python float functions give, bit for bit, through a walk with a pushed DCM: clamped and
-    unclamped adjustments, a step near the end, the frozen windows and the touchdowns."""
+    """StepAdjustment.step (compiled calls and numpy's dot of (34)) decides and outputs what the
+    Python float functions and numpy's products give, bit for bit, through a walk with a pushed
+    DCM: clamped and unclamped adjustments, a step near the end, the frozen windows and the
+    touchdowns. (Bit for bit where numpy's BLAS sums the products as the kernels do: OpenBLAS's
+    x86-64 kernels, our machine's; elsewhere they may differ in the last bits.)"""
     from dcm_drake.method.walking_plan import FootstepLimits
 
     plan = plan_walk(4, step_length=0.2)
@@ -293,3 +296,39 @@ def test_the_step_adjusters_compiled_tick_is_its_float_path(shift_following):
             assert [x.tolist() for x in outputs] == [np.asarray(x, dtype=float).tolist() for x in expected]
         assert [x.tolist() for x in outputs] == [x.tolist() for x in method.outputs(decided, t).values()]
         state = decided
+
+
+def _rounding_bound(terms_abs_sum, n):
+    """A bound on the difference of two float sums of ``n`` products in any order (with or without
+    fused multiply-adds): ``2 n eps`` times the sum of the products' magnitudes."""
+    return 2.0 * n * np.finfo(float).eps * terms_abs_sum
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 14), st.integers(2, 30), st.integers(0, 2**32 - 1), st.booleans())
+def test_the_compiled_products_of_the_step_adjusters_tick_are_numpys(n_steps, n_wp, seed, shift_following):
+    """The step adjuster's compiled products, S_adj^T dv (29), a row of the end map (23) times the
+    waypoint offsets and |dv - wanted|, equal numpy's to rounding (bit for bit where OpenBLAS sums
+    as they do, as on our machine: the tick test above checks that), for any sizes."""
+    from dcm_drake.method import kernels
+
+    rng = np.random.default_rng(seed)
+    weights = rng.uniform(-1.0, 1.0, (n_steps, n_wp)) * (rng.random((n_steps, n_wp)) < 0.6)
+    committed, dv = rng.uniform(-0.1, 0.1, (n_steps, 3)), rng.uniform(-0.1, 0.1, 3)
+    k = int(rng.integers(0, n_steps + 1))  # (n_steps: no modifiable footstep)
+    adjustments, moved, offsets = (np.full(shape, np.nan) for shape in [(n_steps, 3), (n_steps, 3), (n_wp, 3)])
+    kernels.adjusted_waypoint_offsets(committed, k, dv, shift_following, weights, adjustments, moved, offsets)
+    expected = committed.copy()
+    if k < n_steps:
+        expected[k] += dv
+    assert adjustments.tolist() == expected.tolist()
+    assert moved.tolist() == (np.cumsum(expected, axis=0) if shift_following else expected).tolist()
+    bound = _rounding_bound(np.abs(weights).T @ np.abs(expected), n_steps)
+    assert np.all(np.abs(offsets - weights.T @ expected) <= bound)
+
+    row = rng.uniform(-1.0, 1.0, n_wp)
+    for i in range(3):
+        value = kernels._row_times(row, offsets, i)
+        assert abs(value - (row @ offsets)[i]) <= _rounding_bound(np.abs(row) @ np.abs(offsets[:, i]), n_wp)
+    a, b = rng.uniform(-1.0, 1.0, 3), rng.uniform(-1.0, 1.0, 3)
+    assert abs(kernels.squared_distance(a, b) - (a - b).dot(a - b)) <= _rounding_bound((a - b).dot(a - b), 3)

@@ -9,7 +9,10 @@ into the arrays the plan keeps.
 
 Each kernel is, bit for bit, the Python float arithmetic it replaced: the same operations in the
 same order (numba fuses no multiply-adds without ``fastmath``), ``cos`` and ``sin`` from the same
-libm, and :func:`remainder` exact like ``math.remainder``. The compiled code is cached like
+libm, and :func:`remainder` exact like ``math.remainder``. Two kernels of the step adjuster's tick
+stand in for numpy products instead (:func:`adjusted_waypoint_offsets`, :func:`squared_distance`,
+:func:`_row_times` in :func:`moved_references`):
+they fuse multiply-adds (``fastmath={"contract"}``, nothing else), as the BLAS numpy calls does. The compiled code is cached like
 :mod:`dcm_drake.control.kernels`' (compiled by the first import, loaded by later ones).
 """
 
@@ -292,17 +295,36 @@ def clamped_adjustment(t, dcm, starts, durations, kinds, polynomials, sigma_end,
     out[2, 2] = (z - position[2]) - own[2]
 
 
-@numba.njit(void(float64, VEC_IN, VEC_IN, IDX, TEN_IN, VEC_IN, MAT_IN, MAT_IN, MAT_IN, VEC_IN, float64, MAT_IN, VEC_IN,
+@numba.njit(float64(VEC_IN, MAT_IN, int64), cache=True, fastmath={"contract"})
+def _row_times(row, offsets, i):
+    """``(row @ offsets)[i]`` for (n,) @ (n, 3) as OpenBLAS's dgemv computes it for numpy at these
+    sizes (the sum by blocks of four, each block's pairs fused into one multiply-add, then the rest
+    one multiply-add at a time; checked bit for bit on our machine)."""
+    n = offsets.shape[0]
+    value, k = 0.0, 0
+    while k + 4 <= n:
+        pair = row[k] * offsets[k, i]
+        value = value + (row[k + 1] * offsets[k + 1, i] + pair)
+        pair = row[k + 2] * offsets[k + 2, i]
+        value = value + (row[k + 3] * offsets[k + 3, i] + pair)
+        k += 4
+    while k < n:
+        value = row[k] * offsets[k, i] + value
+        k += 1
+    return value
+
+
+@numba.njit(void(float64, VEC_IN, VEC_IN, IDX, TEN_IN, VEC_IN, MAT_IN, MAT_IN, MAT_IN, VEC_IN, float64, MAT_IN,
                  MAT_IN, MAT, VEC), cache=True)
-def moved_references(t, starts, durations, kinds, polynomials, sigma_end, v0, dv, c, last, b, offsets, through_end,
+def moved_references(t, starts, durations, kinds, polynomials, sigma_end, v0, dv, c, last, b, offsets,
                      end_map, out, weights):
     """The references at time ``t`` (not NaN) of a trajectory with its waypoints moved by ``offsets``
     (n_wp, 3), into the rows of ``out`` (VRP (5), DCM (10), its rate), and the DCM's weights of
     each waypoint into ``weights`` (n_wp): the Python floats of
     :meth:`~dcm_drake.method.preview.DcmTrajectory.moved_references_at` and the numpy operations
     of ``dcm_weights_at``, operation for operation. The trajectory as for :func:`clamped_adjustment`;
-    ``end_map``: the map (21) to the phase end DCMs, ``through_end``: its row of the phase of ``t``
-    times ``offsets`` (numpy's product, which this does not redo)."""
+    ``end_map``: the map (21) to the phase end DCMs (its row of the phase of ``t`` times ``offsets``
+    as numpy's product gives it: :func:`_row_times`)."""
     phi, tl, held = locate(t, starts, durations)
     n_wp = weights.shape[0]
     if held and t > 0.0:  # after the end: at rest on the last waypoint, moved
@@ -322,7 +344,8 @@ def moved_references(t, starts, durations, kinds, polynomials, sigma_end, v0, dv
     for i in range(3):
         x, d, start, end = v0[phi, i], dv[phi, i], offsets[phi, i], offsets[phi + 1, i]
         vrp = x + f * d + (g * start + f * end)
-        dcm = x + sigma * d + gamma * c[phi, i] + (gamma * through_end[i] + alpha * start + beta * end)
+        through_end = _row_times(end_map[phi], offsets, i)
+        dcm = x + sigma * d + gamma * c[phi, i] + (gamma * through_end + alpha * start + beta * end)
         out[0, i], out[1, i] = vrp, dcm
         out[2, i] = 0.0 if held else (dcm - vrp) / b
     for j in range(n_wp):  # (23): A_xi(t) = kron(weights, I3)
@@ -346,6 +369,33 @@ def adjusted_offsets(committed, k, dv, shift_following, adjustments, moved):
                 moved[row, i] = moved[row - 1, i] + adjustments[row, i]
             else:
                 moved[row, i] = adjustments[row, i]
+
+
+# The product S_adj^T dv of (29) on the tick's path, with fused multiply-adds summed along the
+# footsteps in order: the operations OpenBLAS's dgemm does for numpy's product at these sizes (one
+# output at a time, a dozen footsteps; checked bit for bit on our machine), without numpy's call.
+@numba.njit(void(MAT_IN, int64, VEC_IN, boolean, MAT_IN, MAT, MAT, MAT), cache=True, fastmath={"contract"})
+def adjusted_waypoint_offsets(committed, k, dv, shift_following, weights, adjustments, moved, offsets):
+    """:func:`adjusted_offsets`, and then the waypoint offsets (29) of those adjustments into
+    ``offsets`` (n_wp, 3): ``weights.T @ adjustments`` for the stacked ``S_adj`` ``weights``
+    (n_steps, n_wp), each entry accumulated over the footsteps in order."""
+    adjusted_offsets(committed, k, dv, shift_following, adjustments, moved)
+    for j in range(weights.shape[1]):
+        for i in range(3):
+            value = 0.0
+            for row in range(weights.shape[0]):
+                value += weights[row, j] * adjustments[row, i]
+            offsets[j, i] = value
+
+
+@numba.njit(float64(VEC_IN, VEC_IN), cache=True, fastmath={"contract"})
+def squared_distance(a, b):
+    """``|a - b|^2`` of 3-vectors as numpy's ``d.dot(d)`` computes it (fused multiply-adds in order)."""
+    value = 0.0
+    for i in range(3):
+        d = a[i] - b[i]
+        value += d * d
+    return value
 
 
 @numba.njit(float64(float64), cache=True)

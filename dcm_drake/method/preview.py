@@ -536,14 +536,12 @@ class DcmTrajectory:
 
     def moved_references_into(self, t, offsets: np.ndarray, out: np.ndarray, weights: np.ndarray) -> None:
         """:meth:`moved_references` into the rows of ``out`` (3, 3), and :meth:`dcm_weights` into
-        ``weights`` (n_wp), by one compiled call (``kernels.moved_references``: the same values)
-        and numpy's product with the map (23) (``offsets``: a float array)."""
+        ``weights`` (n_wp), by one compiled call (``kernels.moved_references``: the same values,
+        with the product with the map (23) as numpy's; ``offsets``: a float array)."""
         t = float(t)
         if t != t:
             raise ValueError("time t is NaN")
-        phi = kernels.locate(t, self._starts, self._durations)[0]
-        kernels.moved_references(t, *self.evaluation_arrays, offsets, self._through_end(phi, offsets),
-                                 self.boundary_maps[1], out, weights)
+        kernels.moved_references(t, *self.evaluation_arrays, offsets, self.boundary_maps[1], out, weights)
 
     def offset_terms_table(self, offsets) -> np.ndarray:
         """(n_phi, 9): the :meth:`offset_terms` of every phase, each as that method computes it (for

@@ -514,16 +514,19 @@ class StepAdjustment:
 
     def _outputs(self, plan, footsteps, state: AdjusterState, t: float) -> tuple:
         """:meth:`outputs` as a tuple, for the plan and modifiable footsteps of ``state``: by two
-        compiled calls (``kernels.adjusted_offsets``, ``kernels.moved_references``) around numpy's
-        products with ``S_adj`` (29) and the maps (23), the same values as :func:`_all_adjustments`,
-        :func:`footstep_positions_offsets`, :meth:`_references_of` and :func:`adaptation`."""
+        compiled calls (``kernels.adjusted_waypoint_offsets``, with the product with ``S_adj`` (29),
+        and ``kernels.moved_references``) around numpy's product with the end map (23) and the dot
+        of (34), the same values as :func:`_all_adjustments`, :func:`footstep_positions_offsets`,
+        :meth:`_references_of` and :func:`adaptation` (with numpy's products: see the kernel)."""
         k, trajectory = state.k, plan.trajectory
         committed = state.committed
         adjustments, moved = np.empty(committed.shape), np.empty(committed.shape)
-        kernels.adjusted_offsets(committed, k, state.dv, self.shift_following, adjustments, moved)
+        offsets = np.empty((trajectory.n_waypoints, 3))
+        kernels.adjusted_waypoint_offsets(committed, k, state.dv, self.shift_following, _stacked_weights(footsteps),
+                                          adjustments, moved, offsets)
         references, weights = np.empty((3, 3)), np.empty(trajectory.n_waypoints)
-        trajectory.moved_references_into(t, waypoint_offsets(footsteps, adjustments), references, weights)
-        vrp, dcm, dcm_dot = references
+        trajectory.moved_references_into(t, offsets, references, weights)
+        vrp, dcm, dcm_dot = references[0], references[1], references[2]  # (rows; unpacking raises at its end)
         vrp = self._handed_over(vrp, state.handover, t)
         delta = float(weights @ footsteps[k].weights) / footsteps[k].s if k < len(footsteps) else 0.0  # (34)-(35)
         return dcm, vrp, dcm_dot, delta * _HORIZONTAL_PROJECTION, moved.ravel()
@@ -536,8 +539,8 @@ class StepAdjustment:
         kernels.clamped_adjustment(float(t), np.asarray(dcm, dtype=float), *self._decision_data(plan, footsteps, moved, k),
                                    limits.max_forward_m, limits.max_backward_m, limits.min_width_m, limits.max_width_m,
                                    out)
-        xi_err, wanted, dv = out
-        clamped = _norm(dv - wanted) > 1e-9  # (1e-9: the clamp's rounding)
+        xi_err, wanted, dv = out[0], out[1], out[2]
+        clamped = math.sqrt(kernels.squared_distance(dv, wanted)) > 1e-9  # (_norm; 1e-9: the clamp's rounding)
         return xi_err, dv, bool(clamped)
 
     def _decision_data(self, plan, footsteps, moved: _Moved, k: int) -> tuple:
