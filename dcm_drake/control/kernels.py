@@ -162,16 +162,18 @@ def reduced_problem(H_vv, g_v, M, h, Jc, T_ext, u, o, f_index, act_rows, H_const
     _times_T(H_vv, all_rows, T_ext, u, o, nfs, W)  # W = H_vv [T t]
     # [H g] = T^T W + [H_const 0], upper triangle (H is symmetric): each entry the sum over the
     # rows u in their order, then the rows o (unit rows of T), then H_const -- accumulated row r
-    # by row r, so the inner loops run along contiguous rows of H and W (vectorised).
+    # by row r, so the inner loops run along contiguous rows of H and W (vectorised). Over the
+    # rows u the whole rows are accumulated, lower triangle too (overwritten by the upper one
+    # below): loops of one length vectorise better than the triangle's (0.8 of its time).
     for a in range(nz):
         g[a] = 0.0
-        for c in range(a, nz):
+        for c in range(nz):
             H[a, c] = 0.0
     for r in range(u.shape[0]):
         ur = u[r]
         for a in range(nz):
             t = T_ext[ur, a]
-            for c in range(a, nz):
+            for c in range(nz):
                 H[a, c] += t * W[ur, c]
             g[a] += t * W[ur, nz]
     for a in range(nfs, nz):
