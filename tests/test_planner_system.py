@@ -81,12 +81,24 @@ def test_sample_and_state_agree_in_a_bare_context(plan):
     np.testing.assert_allclose(expected["foot_refs"][3:9], 0.0)
 
 
-@pytest.mark.parametrize("moved", [False, True])
-def test_every_stored_output_is_the_sample_at_the_next_tick(plan, moved):
+def _standing_plan(plan):
+    """A standing plan at rest, bit for bit, through its one phase too (at some VRP heights its CoM
+    constant rounds to 1e-16 instead of 0: then that phase is rightly not at rest)."""
+    from dcm_drake.diagram import standing_plan
+
+    standing = standing_plan(plan.initial_feet, dz_vrp=0.9)
+    assert standing.trajectory.pieces_at_rest == (True, True, True)
+    return standing
+
+
+@pytest.mark.parametrize("moved, standing", [(False, False), (True, False), (False, True)])
+def test_every_stored_output_is_the_sample_at_the_next_tick(plan, moved, standing):
     """Within a contact phase the update rewrites only what changes (the rest stays in the
-    context): at every tick of a walk, through every phase switch, each output is still exactly
-    what sample() gives -- also with moved footsteps (but for the swing, which is then replanned
-    from the last tick's)."""
+    context), and through a piece of the plan at rest (before the start; a standing plan and after
+    its end) nothing: at every tick of a walk or a stand, through every phase switch, each output
+    is still exactly what sample() gives -- also with moved footsteps (but for the swing, which is
+    then replanned from the last tick's)."""
+    plan = _standing_plan(plan) if standing else plan
     planner = DcmPlanner(plan, start_time_s=0.2)
     simulator = Simulator(planner)
     context = simulator.get_context()
@@ -105,9 +117,31 @@ def test_every_stored_output_is_the_sample_at_the_next_tick(plan, moved):
         simulator.AdvanceTo((k + 0.5) * 1e-3)
         expected = planner.sample((k + 1) * 1e-3, offsets if moved else None)
         for name, port in zip(names, ports):
-            np.testing.assert_array_equal(port.Eval(context), expected[name], err_msg=f"{name} at tick {k}")
+            assert port.Eval(context).tobytes() == expected[name].tobytes(), f"{name} at tick {k}"  # (signs of 0 too)
         phases_seen.add(plan.contact_phase_index((k + 1) * 1e-3 - 0.2))
     assert len(phases_seen) == len(plan.contact_schedule)
+
+
+def test_through_a_piece_at_rest_the_update_writes_nothing(plan):
+    """A standing plan is at rest before, through and after its one phase: there the update leaves
+    the context's outputs as they are (what a changed value in the context shows), and it writes
+    them again where a piece begins (its first tick) or when footsteps move."""
+    planner = DcmPlanner(_standing_plan(plan), start_time_s=0.2)
+    simulator = Simulator(planner)
+    context = simulator.get_mutable_context()
+    simulator.AdvanceTo(0.1)
+    vrp = planner.GetOutputPort("vrp_ref").Eval(context)
+    state = context.get_mutable_discrete_state(0)  # (the first group: vrp_ref's)
+    np.testing.assert_array_equal(state.value(), vrp)
+    state.SetFromVector(vrp + 1.0)  # not what the plan gives: stays through the piece
+    simulator.AdvanceTo(0.15)
+    np.testing.assert_array_equal(planner.GetOutputPort("vrp_ref").Eval(context), vrp + 1.0)
+    simulator.AdvanceTo(0.25)  # the plan's phase began at 0.2: written again
+    np.testing.assert_array_equal(planner.GetOutputPort("vrp_ref").Eval(context), vrp)
+    state.SetFromVector(vrp + 1.0)
+    planner.GetInputPort("footstep_offsets").FixValue(context, np.zeros(planner.GetInputPort("footstep_offsets").size()))
+    simulator.AdvanceTo(0.3)  # footsteps connected: every tick computes the references
+    np.testing.assert_array_equal(planner.GetOutputPort("vrp_ref").Eval(context), vrp)
 
 
 @pytest.mark.parametrize("kwargs", [{"period": 0.0}, {"period": float("nan")}, {"start_time_s": float("inf")}])

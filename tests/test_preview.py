@@ -203,3 +203,29 @@ def test_bad_times_and_com0_raise():
         traj.dcm(float("nan"))
     with pytest.raises(ValueError, match="com0"):
         traj.com(0.5, com0=[0.0, 0.0])
+
+
+@settings(max_examples=40, deadline=None)
+@given(plans(), st.integers(0, 2**32 - 1), st.booleans())
+def test_a_piece_at_rest_gives_the_same_references_throughout(traj, seed, standing):
+    """What ``pieces_at_rest`` claims holds, bit for bit, at random times of each piece; the held
+    ends are at rest, a phase whose VRP moves is not, and one that stands (its two waypoints the
+    same) is, but for a CoM constant rounded away from zero."""
+    if standing:  # one waypoint twice: a phase at rest, up to the CoM constant's rounding
+        traj = DcmTrajectory(np.repeat(traj.vrp_waypoints[:1], 2, axis=0), traj.durations[:1], B, traj.order)
+    rng, starts = np.random.default_rng(seed), traj.phase_start_times
+    spans = [(-2.0, 0.0), *zip(starts[:-1], starts[1:]), (starts[-1], starts[-1] + 2.0)]
+    at_rest = traj.pieces_at_rest
+    assert at_rest[0] and len(at_rest) == traj.n_phases + 2
+    for piece, ((start, end), rest) in enumerate(zip(spans, at_rest)):
+        times = [t for t in rng.uniform(start, end, 6) if traj.piece(t) == piece]
+        assert times and all(traj.piece(t) == piece for t in times)
+        values = {traj.references_into(t, np.empty((5, 3))).tobytes() for t in times}
+        if rest:
+            assert len(values) == 1
+        waypoints = traj.vrp_waypoints
+        if 1 <= piece <= traj.n_phases and np.any(waypoints[piece] != waypoints[piece - 1]):
+            assert not rest  # the VRP moves through it
+    if standing:
+        K = traj._default_com_constants[0]
+        assert at_rest[1] == bool(np.all(K == 0.0))

@@ -346,6 +346,43 @@ class DcmTrajectory:
         phi = bisect.bisect_right(self._start_list, t) - 1
         return phi, t - self._start_list[phi], False
 
+    def piece(self, t) -> int:
+        """The piece of the time axis ``t`` lies in: 0 before the start, ``1 + phi`` in phase phi
+        (its start included, as :meth:`locate` finds it), ``n_phases + 1`` after the end."""
+        phi, _, held = self.locate(t)
+        return (0 if t < 0.0 else self.n_phases + 1) if held else 1 + phi
+
+    @functools.cached_property
+    def pieces_at_rest(self) -> tuple:
+        """Per :meth:`piece`, whether every reference :meth:`references_into` gives (with the default
+        CoM) is the same, bit for bit, at every time in it: before the start and after the end (the
+        CoM then on the last waypoint) the references are held; in a phase, when its ``dv``, ``c``
+        and CoM constant are exact positive zeros and its ``v0`` has no negative zero, so that (5),
+        (10) and the CoM's closed form add only zeros of one sign to constants. (What a planner
+        need not rewrite through such a piece.) Checked by evaluating each piece at rest at a few
+        times."""
+        K, n = self._default_com_constants, self.n_phases
+
+        def zeros(*arrays):
+            return all(np.all((a == 0.0) & ~np.signbit(a)) for a in arrays)
+
+        at_rest = [True]
+        for phi in range(n):
+            at_rest.append(zeros(self._dv[phi], self._c[phi], K[phi]) and not np.any(np.signbit(self._v0[phi])
+                                                                                     & (self._v0[phi] == 0.0)))
+        at_rest.append(bool(np.array_equal(K[n], self._waypoints[-1])))
+        starts, duration = self._start_list, self.duration
+        spans = [(-1.0, 0.0), *((starts[phi], starts[phi] + self._duration_list[phi]) for phi in range(n)),
+                 (duration, duration + 1.0)]
+        for piece, (start, end) in enumerate(spans):  # (the open ends of the first and last pieces)
+            if at_rest[piece]:
+                times = [start + f * (end - start) for f in (0.001, 0.25, 0.5, 0.999)]
+                if piece >= 1 and piece <= n:
+                    times.append(start)
+                values = {self.references_into(t, np.empty((5, 3))).tobytes() for t in times}
+                at_rest[piece] = len(values) == 1
+        return tuple(at_rest)
+
     # ----------------------------------------------------------------------------- evaluation
     @_elementwise
     def vrp(self, t) -> np.ndarray:

@@ -93,7 +93,11 @@ class DcmPlanner(LeafSystem):
         # The contact phase the outputs were stored for: within it, an update without moved
         # footsteps rewrites only the outputs that change (Drake starts the update from the
         # context's values, so the others stay as they are).
-        self._phase_state = self.DeclareDiscreteState(np.array([float(self._sample(0.0, None, None)[1])]))
+        # With it, the piece of the plan at rest it was stored in (``_rest_ids``; 0: none): through
+        # such a piece nothing changes, and an update without moved footsteps writes nothing.
+        self._rest_ids = self._pieces_at_rest_in_double_support(plan)
+        self._phase_state = self.DeclareDiscreteState(
+            np.array([float(self._sample(0.0, None, None)[1]), float(self._rest_id(0.0))]))
         # The swing foot's horizontal position, velocity, acceleration at the last update, and its
         # target then: the swing is replanned from them whenever the target moves (see _update);
         # then its height, vertical velocity and acceleration, the touchdown time the swing began
@@ -104,6 +108,27 @@ class DcmPlanner(LeafSystem):
     @property
     def plan(self) -> WalkingPlan:
         return self._plan
+
+    @staticmethod
+    def _pieces_at_rest_in_double_support(plan) -> tuple:
+        """Per piece of the trajectory (:meth:`~dcm_drake.method.preview.DcmTrajectory.piece`): a
+        nonzero id if the references are at rest through it (``pieces_at_rest``) and it lies in one
+        double-support contact phase (whose other outputs are constant), else 0."""
+        trajectory, schedule = plan.trajectory, plan.contact_schedule
+        starts, n = trajectory.phase_start_times.tolist(), trajectory.n_phases
+        spans = [(-math.inf, 0.0), *zip(starts[:-1], starts[1:]), (starts[-1], math.inf)]
+        ids = []
+        for piece, ((start, end), at_rest) in enumerate(zip(spans, trajectory.pieces_at_rest)):
+            index = plan.contact_phase_index(max(start, 0.0) if piece <= n else end)
+            phase = schedule[index]
+            first, last = index == 0, index == len(schedule) - 1
+            inside = (first or phase.start_s <= start) and (last or end <= phase.end_s)
+            ids.append(piece + 1 if at_rest and inside and phase.swing_side is None else 0)
+        return tuple(ids)
+
+    def _rest_id(self, time: float) -> int:
+        """The id of the piece at rest simulation ``time`` lies in, following the nominal plan (0: none)."""
+        return self._rest_ids[self._plan.trajectory.piece(float(time) - self._start_time_s)]
 
     def _constant_outputs(self, phase):
         """Outputs constant through a contact phase: the contact state (an array), the foot targets
@@ -185,12 +210,17 @@ class DcmPlanner(LeafSystem):
         if self._offsets.HasValue(context):
             offsets = self._offsets.Eval(context).reshape(-1, 3)[: len(self._plan.footsteps)].tolist()
         plan = self._plan.retimed(self._durations.Eval(context)) if self._durations.HasValue(context) else self._plan
+        stored = context.get_discrete_state(self._phase_state)
+        rest = self._rest_id(next_tick) if offsets is None and plan is self._plan else 0
+        if rest and stored.GetAtIndex(1) == rest:  # at rest, and stored in this piece: nothing changes
+            return
         values, index, swing = self._sample(next_tick, offsets, plan)
         if offsets is not None and swing is not None:  # (the swing computed once, by _sample)
             self._replan_swing(plan, next_tick - self._start_time_s, index, swing, values[_FOOT_REFS], discrete_state)
-        same_phase = context.get_discrete_state(self._phase_state).GetAtIndex(0) == index
+        same_phase = stored.GetAtIndex(0) == index
+        if not same_phase or stored.GetAtIndex(1) != rest:
+            discrete_state.set_value(self._phase_state, np.array([float(index), float(rest)]))
         if not same_phase:
-            discrete_state.set_value(self._phase_state, np.array([float(index)]))
             moving = range(len(values))
         elif offsets is not None:
             moving = _MOVING_WITH_OFFSETS
