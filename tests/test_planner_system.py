@@ -124,8 +124,8 @@ def test_every_stored_output_is_the_sample_at_the_next_tick(plan, moved, standin
 
 def test_through_a_piece_at_rest_the_update_writes_nothing(plan):
     """A standing plan is at rest before, through and after its one phase: there the update leaves
-    the context's outputs as they are (what a changed value in the context shows), and it writes
-    them again where a piece begins (its first tick) or when footsteps move."""
+    the context's outputs as they are (what a changed value in the context shows), also with
+    footsteps connected (no foot stands on one), and it writes them again where a piece begins."""
     planner = DcmPlanner(_standing_plan(plan), start_time_s=0.2)
     simulator = Simulator(planner)
     context = simulator.get_mutable_context()
@@ -140,8 +140,28 @@ def test_through_a_piece_at_rest_the_update_writes_nothing(plan):
     np.testing.assert_array_equal(planner.GetOutputPort("vrp_ref").Eval(context), vrp)
     state.SetFromVector(vrp + 1.0)
     planner.GetInputPort("footstep_offsets").FixValue(context, np.zeros(planner.GetInputPort("footstep_offsets").size()))
-    simulator.AdvanceTo(0.3)  # footsteps connected: every tick computes the references
+    simulator.AdvanceTo(1.1)
+    np.testing.assert_array_equal(planner.GetOutputPort("vrp_ref").Eval(context), vrp + 1.0)
+    simulator.AdvanceTo(1.25)  # the plan ended at 1.2: written again
     np.testing.assert_array_equal(planner.GetOutputPort("vrp_ref").Eval(context), vrp)
+
+
+def test_moved_footsteps_are_written_where_a_foot_stands_on_one():
+    """Which pieces at rest the update skips: those in double support (not in single support); with
+    footsteps connected, only those where no foot stands on a footstep (the offsets move the
+    others' foot targets). (A walk whose every piece is declared at rest, for the bookkeeping.)"""
+    plan = plan_walk(3, step_length=0.25)
+    trajectory = plan.trajectory
+    trajectory.__dict__["pieces_at_rest"] = (True,) * (trajectory.n_phases + 2)  # (cached_property)
+    planner = DcmPlanner(plan)
+    starts = trajectory.phase_start_times
+    for piece in range(trajectory.n_phases + 2):
+        t = -1.0 if piece == 0 else (starts[-1] + 1.0 if piece > trajectory.n_phases else starts[piece - 1] + 1e-6)
+        phase = plan.contact_phase_at(t)
+        on_footsteps = any(k >= 0 for k in planner._standing[plan.contact_phase_index(t)].values())
+        assert planner._rest_ids[piece] == (0 if phase.swing_side else piece + 1), piece
+        assert planner._rest_ids_moved[piece] == (0 if phase.swing_side or on_footsteps else piece + 1), piece
+    assert planner._rest_ids_moved[-1] == 0 and planner._rest_ids[-1] != 0  # (the end: on the last footsteps)
 
 
 @pytest.mark.parametrize("kwargs", [{"period": 0.0}, {"period": float("nan")}, {"start_time_s": float("inf")}])

@@ -94,8 +94,9 @@ class DcmPlanner(LeafSystem):
         # footsteps rewrites only the outputs that change (Drake starts the update from the
         # context's values, so the others stay as they are).
         # With it, the piece of the plan at rest it was stored in (``_rest_ids``; 0: none): through
-        # such a piece nothing changes, and an update without moved footsteps writes nothing.
-        self._rest_ids = self._pieces_at_rest_in_double_support(plan)
+        # such a piece nothing changes, and an update writes nothing -- with moved footsteps too
+        # where no foot stands on a footstep that moves (``_rest_ids_moved``).
+        self._rest_ids, self._rest_ids_moved = self._pieces_at_rest_in_double_support(plan)
         self._phase_state = self.DeclareDiscreteState(
             np.array([float(self._sample(0.0, None, None)[1]), float(self._rest_id(0.0))]))
         # The swing foot's horizontal position, velocity, acceleration at the last update, and its
@@ -109,26 +110,31 @@ class DcmPlanner(LeafSystem):
     def plan(self) -> WalkingPlan:
         return self._plan
 
-    @staticmethod
-    def _pieces_at_rest_in_double_support(plan) -> tuple:
+    def _pieces_at_rest_in_double_support(self, plan) -> tuple[tuple, tuple]:
         """Per piece of the trajectory (:meth:`~dcm_drake.method.preview.DcmTrajectory.piece`): a
         nonzero id if the references are at rest through it (``pieces_at_rest``) and it lies in one
-        double-support contact phase (whose other outputs are constant), else 0."""
+        double-support contact phase (whose other outputs are constant), else 0; and the same ids
+        for moved footsteps, where also neither foot stands on a footstep (the initial feet: the
+        offsets move none of the outputs)."""
         trajectory, schedule = plan.trajectory, plan.contact_schedule
         starts, n = trajectory.phase_start_times.tolist(), trajectory.n_phases
         spans = [(-math.inf, 0.0), *zip(starts[:-1], starts[1:]), (starts[-1], math.inf)]
-        ids = []
+        ids, ids_moved = [], []
         for piece, ((start, end), at_rest) in enumerate(zip(spans, trajectory.pieces_at_rest)):
             index = plan.contact_phase_index(max(start, 0.0) if piece <= n else end)
             phase = schedule[index]
             first, last = index == 0, index == len(schedule) - 1
             inside = (first or phase.start_s <= start) and (last or end <= phase.end_s)
-            ids.append(piece + 1 if at_rest and inside and phase.swing_side is None else 0)
-        return tuple(ids)
+            rest = piece + 1 if at_rest and inside and phase.swing_side is None else 0
+            ids.append(rest)
+            ids_moved.append(rest if all(k < 0 for k in self._standing[index].values()) else 0)
+        return tuple(ids), tuple(ids_moved)
 
-    def _rest_id(self, time: float) -> int:
-        """The id of the piece at rest simulation ``time`` lies in, following the nominal plan (0: none)."""
-        return self._rest_ids[self._plan.trajectory.piece(float(time) - self._start_time_s)]
+    def _rest_id(self, time: float, moved: bool = False) -> int:
+        """The id of the piece at rest simulation ``time`` lies in, following the nominal plan, with
+        footsteps ``moved`` or not (0: none)."""
+        piece = self._plan.trajectory.piece(float(time) - self._start_time_s)
+        return (self._rest_ids_moved if moved else self._rest_ids)[piece]
 
     def _constant_outputs(self, phase):
         """Outputs constant through a contact phase: the contact state (an array), the foot targets
@@ -211,7 +217,7 @@ class DcmPlanner(LeafSystem):
             offsets = self._offsets.Eval(context).reshape(-1, 3)[: len(self._plan.footsteps)].tolist()
         plan = self._plan.retimed(self._durations.Eval(context)) if self._durations.HasValue(context) else self._plan
         stored = context.get_discrete_state(self._phase_state)
-        rest = self._rest_id(next_tick) if offsets is None and plan is self._plan else 0
+        rest = self._rest_id(next_tick, offsets is not None) if plan is self._plan else 0
         if rest and stored.GetAtIndex(1) == rest:  # at rest, and stored in this piece: nothing changes
             return
         values, index, swing = self._sample(next_tick, offsets, plan)
