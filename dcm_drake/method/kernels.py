@@ -9,10 +9,10 @@ into the arrays the plan keeps.
 
 Each kernel is, bit for bit, the Python float arithmetic it replaced: the same operations in the
 same order (numba fuses no multiply-adds without ``fastmath``), ``cos`` and ``sin`` from the same
-libm, and :func:`remainder` exact like ``math.remainder``. Two kernels of the step adjuster's tick
+libm, and :func:`remainder` exact like ``math.remainder``. Three kernels of the step adjuster's tick
 stand in for numpy products instead (:func:`adjusted_waypoint_offsets`, :func:`squared_distance`,
-:func:`_row_times` in :func:`moved_references`):
-they fuse multiply-adds (``fastmath={"contract"}``, nothing else), as the BLAS numpy calls does. The compiled code is cached like
+:func:`_row_times` in :func:`moved_references`): they fuse multiply-adds (``fastmath={"contract"}``,
+nothing else), as the BLAS that numpy calls does. The compiled code is cached like
 :mod:`dcm_drake.control.kernels`' (compiled by the first import, loaded by later ones).
 """
 

@@ -352,6 +352,12 @@ class DcmTrajectory:
         phi, _, held = self.locate(t)
         return (0 if t < 0.0 else self.n_phases + 1) if held else 1 + phi
 
+    @property
+    def piece_spans(self) -> list:
+        """Per :meth:`piece`, its ``(start, end)`` times [s] (``-inf`` and ``inf`` for the open ends)."""
+        starts = self._phase_start_list()
+        return [(-math.inf, 0.0), *zip(starts[:-1], starts[1:]), (starts[-1], math.inf)]
+
     @functools.cached_property
     def pieces_at_rest(self) -> tuple:
         """Per :meth:`piece`, whether every reference :meth:`references_into` gives (with the default
@@ -371,10 +377,9 @@ class DcmTrajectory:
             at_rest.append(zeros(self._dv[phi], self._c[phi], K[phi]) and not np.any(np.signbit(self._v0[phi])
                                                                                      & (self._v0[phi] == 0.0)))
         at_rest.append(bool(np.array_equal(K[n], self._waypoints[-1])))
-        starts, duration = self._start_list, self.duration
-        spans = [(-1.0, 0.0), *((starts[phi], starts[phi] + self._duration_list[phi]) for phi in range(n)),
-                 (duration, duration + 1.0)]
-        for piece, (start, end) in enumerate(spans):  # (the open ends of the first and last pieces)
+        for piece, (start, end) in enumerate(self.piece_spans):
+            if math.isinf(start) or math.isinf(end):  # (a second of the open ends)
+                start, end = (end - 1.0, end) if math.isinf(start) else (start, start + 1.0)
             if at_rest[piece]:
                 times = [start + f * (end - start) for f in (0.001, 0.25, 0.5, 0.999)]
                 if piece >= 1 and piece <= n:

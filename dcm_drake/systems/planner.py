@@ -117,10 +117,9 @@ class DcmPlanner(LeafSystem):
         for moved footsteps, where also neither foot stands on a footstep (the initial feet: the
         offsets move none of the outputs)."""
         trajectory, schedule = plan.trajectory, plan.contact_schedule
-        starts, n = trajectory.phase_start_times.tolist(), trajectory.n_phases
-        spans = [(-math.inf, 0.0), *zip(starts[:-1], starts[1:]), (starts[-1], math.inf)]
+        n = trajectory.n_phases
         ids, ids_moved = [], []
-        for piece, ((start, end), at_rest) in enumerate(zip(spans, trajectory.pieces_at_rest)):
+        for piece, ((start, end), at_rest) in enumerate(zip(trajectory.piece_spans, trajectory.pieces_at_rest)):
             index = plan.contact_phase_index(max(start, 0.0) if piece <= n else end)
             phase = schedule[index]
             first, last = index == 0, index == len(schedule) - 1
