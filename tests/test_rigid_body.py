@@ -187,3 +187,21 @@ def test_floating_joint_with_an_offset_frame_is_refused():
 
     with pytest.raises(ValueError, match="floating joint 'base' must join the world frame and its body's frame"):
         MeasuredKinematics(_two_bodies(joints))
+
+
+def test_evaluating_another_tree_uses_its_arrays():
+    """TreeState.evaluate reads the tree it is given (its arrays' table is rebuilt for a new tree)."""
+    import dataclasses
+
+    plant, context, tree = _model("humanoid")
+    heavier = dataclasses.replace(tree, mass=2.0 * tree.mass, inertia=2.0 * tree.inertia)
+    x = _random_state(plant, context, np.random.default_rng(4))
+    state = TreeState(tree)
+    state.evaluate(tree, x)
+    M = state.M.copy()
+    state.evaluate(heavier, x)
+    fresh = TreeState(heavier)
+    fresh.evaluate(heavier, x)
+    assert np.array_equal(state.M, fresh.M) and not np.array_equal(state.M, M)
+    np.testing.assert_allclose(state.M - np.diag(tree.reflected_inertia),
+                               2.0 * (M - np.diag(tree.reflected_inertia)), rtol=1e-12, atol=1e-12)

@@ -518,6 +518,43 @@ def test_a_still_optimal_active_set_is_solved_directly():
     np.testing.assert_allclose(fast.vdot, cold.vdot, rtol=0, atol=1e-8)
 
 
+
+def test_the_qp_reads_the_arrays_it_is_given():
+    """WholeBodyQp.solve reads its inputs through a table of their addresses, kept while the caller
+    passes the same arrays: other arrays (or the same ones refilled), non-contiguous ones included,
+    give bit for bit what the same QP gives on the same data, and each result is the caller's own."""
+    plant, _, q0, com, soles = standing_reference()
+    controllers = [WholeBodyController(plant, PARAMS, robot=robot_info()) for _ in range(3)]
+    x = np.r_[q0, 1e-3 * np.ones(plant.num_velocities())]
+    for c in controllers:  # (fills each controller's rows: the QP's inputs)
+        c.solve_qp(x, com, np.zeros(3), [True, True], standing_inputs(com, soles), np.zeros(3))
+
+    def inputs(c):
+        return [c._kinematics.tree_state(x).M, c._h, c._Jc, np.array([True, True]), c._foot_J, c._foot_rhs,
+                c._task_J, c._task_rhs, c._task_w, c._posture_rhs, c._F_des, c._q_joints, c._v_joints]
+
+    first = [c.qp.solve(*inputs(c)) for c in controllers]
+    kept = first[0].tau.copy()
+    new_values = [a.copy() for a in inputs(controllers[0])]
+    new_values[10] = new_values[10] + [5.0, -3.0, 20.0]  # another desired force sum
+    # Other arrays; the same arrays refilled; other, non-contiguous arrays.
+    other = controllers[0].qp.solve(*new_values)
+    same = inputs(controllers[1])
+    for array, value in zip(same, new_values):
+        if array.flags.writeable:
+            array[...] = value
+        else:
+            np.testing.assert_array_equal(array, value)
+    refilled = controllers[1].qp.solve(*same)
+    strided = controllers[2].qp.solve(*[np.asfortranarray(a) if a.ndim == 2 else np.repeat(a, 2)[::2]
+                                        for a in new_values])
+    assert not np.array_equal(other.force_sum, first[0].force_sum)
+    for result in (refilled, strided):
+        for name in ("vdot", "forces", "tau", "force_sum"):
+            assert np.array_equal(getattr(result, name), getattr(other, name)), name
+    assert np.array_equal(first[0].tau, kept)  # (a result is a copy: later solves leave it)
+
+
 # ---------------------------------------------------------------------------------------------
 # 2. Failures give the documented fallback.
 

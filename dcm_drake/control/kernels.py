@@ -21,6 +21,7 @@ import numba
 import numpy as np
 from numba.types import boolean, float64, int64, void
 
+from dcm_drake._array_table import TABLE, flags, idx, mask, mat, ten, vec
 from dcm_drake._numba import BOOL_IN, IDX, MASK, MAT, MAT_IN, TEN, TEN_IN, VEC, VEC_IN, both_layouts
 from dcm_drake.control.rigid_body import _frame_jacobian_and_bias_into, _point_jacobians_into
 
@@ -405,6 +406,36 @@ def reduced_qp_on_active_set(task_J, task_w, task_rhs, H_vv_const, joints, postu
     return SOLVED
 
 
+#: The arrays of :func:`reduced_qp_from_table`'s table, in :func:`reduced_qp_on_active_set`'s order
+#: (its scalar arguments left out).
+QP_TABLE_ARRAYS = (
+    "task_J", "task_w", "task_rhs", "H_vv_const", "joints", "posture_w", "posture_rhs", "H_vv", "g_v",
+    "M", "h", "Jc", "foot_J", "foot_rhs", "fb", "foot_rows", "u", "o", "f_index", "K", "RHS", "T_ext",
+    "act_rows", "H_const", "force_gradient", "force_sum_des", "W", "MT", "H", "g", "A_tau", "tau_offset",
+    "tau_limits", "z_limited", "j_limited", "q_joints", "v_joints", "limit_upper", "limit_lower", "bu", "bl",
+    "A", "active", "at_upper", "z", "L", "Y", "S", "lam",
+    "forces", "vdot", "tau", "force_sum",
+)
+
+
+@numba.njit(int64(TABLE, int64, float64, float64, boolean, float64, float64), cache=True)
+def reduced_qp_from_table(t, tau_start, horizon, scale, try_active_set, primal_tol, dual_tol) -> int:
+    """:func:`reduced_qp_on_active_set` on the arrays of an :class:`~dcm_drake._array_table.ArrayTable`
+    ``t`` (rows ``QP_TABLE_ARRAYS``) and these scalars: one array argument in place of 53 (why:
+    :mod:`dcm_drake._array_table`)."""
+    return reduced_qp_on_active_set(
+        mat(t, 0), vec(t, 1), vec(t, 2), mat(t, 3), idx(t, 4), vec(t, 5), vec(t, 6), mat(t, 7), vec(t, 8),
+        mat(t, 9), vec(t, 10), mat(t, 11), mat(t, 12), vec(t, 13), idx(t, 14), idx(t, 15), idx(t, 16), idx(t, 17),
+        idx(t, 18), mat(t, 19), mat(t, 20), mat(t, 21),
+        idx(t, 22), mat(t, 23), mat(t, 24), vec(t, 25), mat(t, 26), mat(t, 27), mat(t, 28), vec(t, 29), mat(t, 30),
+        vec(t, 31),
+        vec(t, 32), tau_start, idx(t, 33), idx(t, 34), vec(t, 35), vec(t, 36), horizon, scale, vec(t, 37),
+        vec(t, 38), vec(t, 39), vec(t, 40),
+        try_active_set, mat(t, 41), idx(t, 42), flags(t, 43), primal_tol, dual_tol, vec(t, 44), mat(t, 45),
+        mat(t, 46), mat(t, 47), vec(t, 48),
+        vec(t, 49), vec(t, 50), vec(t, 51), vec(t, 52))
+
+
 @numba.njit(cache=True)
 def all_finite(*arrays) -> bool:
     """True if no element of any of the (1-D) arrays is NaN or infinite."""
@@ -634,3 +665,33 @@ def bias_and_force_sum(damping, v, model_h, base_row, perturbation, com, vrp_cmd
     for k in range(3):
         h[base_row + k] -= perturbation[k]
     desired_force_sum(com, vrp_cmd, perturbation, force_gain, weight_force, force)
+
+
+#: The arrays of :func:`controller_rows_from_table`'s table: those of :func:`bias_and_force_sum`,
+#: :func:`task_rows` and :func:`posture_rows` in their order (the state's, the ports' and the
+#: scalars left out).
+CONTROLLER_ROWS_TABLE_ARRAYS = (
+    "damping", "model_h", "com", "weight_force", "h", "force",
+    "S", "R", "p", "V", "A_bias", "supports", "orientation_rows_of", "R_BF", "orientation_gains", "R_des",
+    "foot_rows", "corners", "corner_start", "sole_rows", "sole_R_BF", "sole_p_BF", "R_level", "gains", "Jc",
+    "foot_J", "foot_rhs", "task_J", "task_rhs", "task_w", "frame_J", "vectors", "mats",
+    "q_index", "v_index", "q_nominal", "q_joints", "v_joints", "posture_rhs",
+)
+
+
+@numba.njit(void(TABLE, VEC_IN, BOOL_IN, VEC_IN, VEC_IN, VEC_IN, int64, int64, int64, float64, float64, float64),
+            cache=True)
+def controller_rows_from_table(t, x, contact, foot_refs, perturbation, vrp_cmd, nq, base_row, feet_row0, force_gain,
+                               posture_kp, posture_kd):
+    """A tick's :func:`bias_and_force_sum`, :func:`task_rows` and :func:`posture_rows` at the state
+    ``x`` (velocities from ``nq`` on), on the arrays of an :class:`~dcm_drake._array_table.ArrayTable`
+    ``t`` (rows ``CONTROLLER_ROWS_TABLE_ARRAYS``): one call with one table in place of three calls
+    with 45 arrays (why: :mod:`dcm_drake._array_table`)."""
+    v = x[nq:]
+    bias_and_force_sum(vec(t, 0), v, vec(t, 1), base_row, perturbation, vec(t, 2), vrp_cmd, force_gain, vec(t, 3),
+                       vec(t, 4), vec(t, 5))
+    task_rows(mat(t, 6), ten(t, 7), mat(t, 8), mat(t, 9), mat(t, 10), mask(t, 11), idx(t, 12), ten(t, 13), mat(t, 14),
+              mat(t, 15), idx(t, 16), mat(t, 17), idx(t, 18), idx(t, 19), ten(t, 20), mat(t, 21), contact, foot_refs,
+              ten(t, 22), vec(t, 23), v, feet_row0, mat(t, 24), mat(t, 25), vec(t, 26), mat(t, 27), vec(t, 28),
+              vec(t, 29), mat(t, 30), mat(t, 31), ten(t, 32))
+    posture_rows(x, idx(t, 33), idx(t, 34), vec(t, 35), posture_kp, posture_kd, vec(t, 36), vec(t, 37), vec(t, 38))

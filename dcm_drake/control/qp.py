@@ -40,17 +40,20 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from operator import is_
 
 import daqp
 import numpy as np
 
+from dcm_drake._array_table import ArrayTable
 from dcm_drake.control.kernels import (  # noqa: F401 (orientation_pd, rotation_log: this module's API)
     NEEDS_SOLVER,
+    QP_TABLE_ARRAYS,
     SINGULAR,
     SOLVED,
     orientation_pd,
     recover_solution,
-    reduced_qp_on_active_set,
+    reduced_qp_from_table,
     rotation_log,
 )
 
@@ -137,7 +140,7 @@ class _Configuration:
         S = np.tile(np.eye(3), (1, n_pts))
         self.H_const = np.zeros((nz, nz))  # the force block's constant Hessian, zero elsewhere
         self.H_const[:nfs, :nfs] = qp.w_force_sum * S.T @ S + qp.w_force_reg * np.eye(nfs)
-        self.force_sum_gradient = -qp.w_force_sum * S.T  # g[:nfs] = this @ force_sum_des + ...
+        self.force_sum_gradient = np.ascontiguousarray(-qp.w_force_sum * S.T)  # g[:nfs] = this @ force_sum_des + ...
         # Constraints: friction rows (constant), torque rows (per tick).
         n_fric = 4 * n_pts
         self.r_tau = slice(n_fric, n_fric + qp.n_act)
@@ -176,11 +179,14 @@ class _Configuration:
         self.active, self.at_upper = np.zeros(0, dtype=np.int64), np.zeros(0, dtype=bool)
         self.z = np.zeros(nz)
         self.L, self.Y, self.S, self.lam = np.zeros((nz, nz)), np.zeros((nz, nz)), np.zeros((nz, nz)), np.zeros(nz)
+        #: The compiled call's ArrayTable (WholeBodyQp._table) and the caller's arrays it holds.
+        self.table, self.table_inputs = None, ()
 
     def remember_active_set(self, multipliers) -> None:
         """The constraints DAQP's solution holds (non-zero multipliers; positive: at the upper bound)."""
         self.active = np.flatnonzero(multipliers).astype(np.int64)
         self.at_upper = multipliers[self.active] > 0.0
+        self.table = None  # (it holds the old active set's arrays)
 
 
 class WholeBodyQp:
@@ -251,14 +257,14 @@ class WholeBodyQp:
         if not (force_regularization > 0.0 and acceleration_regularization > 0.0):
             raise ValueError("force_regularization and acceleration_regularization must be > 0 "
                              "(they make the QP Hessian positive definite)")
-        self.tau_limits = torque_limits
+        self.tau_limits = np.ascontiguousarray(torque_limits)
         self.w_force_sum = float(force_sum_weight)
         self.w_force_reg = float(force_regularization)
         self.max_iterations = int(max_iterations)
         #: Tolerances of the active-set check, DAQP's own defaults: constraint violation, and
         #: multiplier sign.
         self.primal_tol, self.dual_tol = 1e-6, 1e-12
-        self._posture_w = posture_weights
+        self._posture_w = np.ascontiguousarray(posture_weights)
         self.has_limits = position_limits is not None
         if self.has_limits:
             lower, upper = (np.asarray(v, dtype=float) for v in position_limits)
@@ -272,6 +278,8 @@ class WholeBodyQp:
         self._H_vv_const = acceleration_regularization * np.eye(self.nv)
         self._H_vv_const[self.joints, self.joints] += posture_weights
         self._H_vv, self._g_v = np.zeros((self.nv, self.nv)), np.zeros(self.nv)
+        # The compiled call's outputs (a result gets copies).
+        self._forces, self._vdot, self._tau, self._force_sum = (np.zeros(n) for n in (self.nf, self.nv, self.n_act, 3))
         self._configs = {}
         # The last solve's timings [s]: the compiled call (the assembly and, most ticks, the solve on
         # the last active set), and DAQP's (0 when it was not called).
@@ -324,21 +332,17 @@ class WholeBodyQp:
         """
         t0 = time.perf_counter()
         c = self._configuration(contact)
-        q, v = (q_joints, v_joints) if c.has_limits else (_NO_VALUE, _NO_VALUE)  # (may be None then)
-        forces, vdot, tau, force_sum = np.empty(self.nf), np.empty(self.nv), np.empty(self.n_act), np.empty(3)
+        inputs = (task_J, task_w, task_rhs, posture_rhs, M, h, Jc, foot_J, foot_rhs, force_sum_des,
+                  *((q_joints, v_joints) if c.has_limits else (_NO_VALUE, _NO_VALUE)))
+        table = c.table if c.table is not None and all(map(is_, inputs, c.table_inputs)) else self._table(c, inputs)
         # One compiled call (kernels.py, see there why): the cost in vdot (tasks, posture,
         # regularisation), vdot = T z + t from the equalities, the cost and torque rows in z, their
         # bounds; then, most ticks, the optimum: the last tick's active set is still optimal, and
         # the KKT system on it gives what DAQP, warm-started from that set, returns without an
         # iteration, for a fraction of DAQP's update (a refactorisation of every constraint row).
-        outcome = reduced_qp_on_active_set(
-            task_J, task_w, task_rhs, self._H_vv_const, self.joints, self._posture_w, posture_rhs, self._H_vv,
-            self._g_v, M, h, Jc, foot_J, foot_rhs, self.fb, c.foot_rows, c.u, c.o, c.f_index, c.K, c.rhs, c.T_ext,
-            self.act, c.H_const, c.force_sum_gradient, force_sum_des, c.W, c.MT, c.H, c.g, c.A_tau, c.tau_offset,
-            self.tau_limits, c.b_tau.start, c.z_limited, c.j_limited, q, v, c.limit_horizon, c.limit_scale,
-            c.limit_upper, c.limit_lower, c.bu, c.bl,
-            not c.needs_setup, c.A, c.active, c.at_upper, self.primal_tol, self.dual_tol, c.z, c.L, c.Y, c.S, c.lam,
-            forces, vdot, tau, force_sum)
+        outcome = reduced_qp_from_table(table.rows, c.b_tau.start, c.limit_horizon, c.limit_scale, not c.needs_setup,
+                                        self.primal_tol, self.dual_tol)
+        forces, vdot, tau, force_sum = self._forces, self._vdot, self._tau, self._force_sum
         t1 = time.perf_counter()
         self.t_assembly, self.t_solve = t1 - t0, 0.0
         if outcome == SINGULAR:
@@ -354,7 +358,32 @@ class WholeBodyQp:
             # Start this configuration from scratch next time (its active set may be corrupt).
             c.needs_setup = True
             return self._failed(exitflag, iterations)
-        return QpResult(True, exitflag, iterations, vdot, forces.reshape(self.nc, 3), tau, force_sum)
+        return QpResult(True, exitflag, iterations, vdot.copy(), forces.reshape(self.nc, 3).copy(), tau.copy(),
+                        force_sum.copy())
+
+    def _table(self, c: _Configuration, inputs) -> ArrayTable:
+        """The ArrayTable of the compiled call (``QP_TABLE_ARRAYS``) on configuration ``c`` and the
+        caller's ``inputs`` (as in :meth:`solve`); kept in ``c`` while the caller passes the same
+        arrays, if they are C-contiguous float64 arrays (else it views contiguous copies, made
+        anew each call)."""
+        if any(a is None for a in inputs):
+            raise ValueError("q_joints and v_joints are required: the QP has position limits")
+        reusable = all(isinstance(a, np.ndarray) and a.dtype == np.float64 and a.flags.c_contiguous for a in inputs)
+        task_J, task_w, task_rhs, posture_rhs, M, h, Jc, foot_J, foot_rhs, force_sum_des, q, v = (
+            np.ascontiguousarray(a, dtype=float) for a in inputs)
+        arrays = dict(
+            task_J=task_J, task_w=task_w, task_rhs=task_rhs, H_vv_const=self._H_vv_const, joints=self.joints,
+            posture_w=self._posture_w, posture_rhs=posture_rhs, H_vv=self._H_vv, g_v=self._g_v, M=M, h=h, Jc=Jc,
+            foot_J=foot_J, foot_rhs=foot_rhs, fb=self.fb, foot_rows=c.foot_rows, u=c.u, o=c.o, f_index=c.f_index,
+            K=c.K, RHS=c.rhs, T_ext=c.T_ext, act_rows=self.act, H_const=c.H_const,
+            force_gradient=c.force_sum_gradient, force_sum_des=force_sum_des, W=c.W, MT=c.MT, H=c.H, g=c.g,
+            A_tau=c.A_tau, tau_offset=c.tau_offset, tau_limits=self.tau_limits, z_limited=c.z_limited,
+            j_limited=c.j_limited, q_joints=q, v_joints=v, limit_upper=c.limit_upper, limit_lower=c.limit_lower,
+            bu=c.bu, bl=c.bl, A=c.A, active=c.active, at_upper=c.at_upper, z=c.z, L=c.L, Y=c.Y, S=c.S, lam=c.lam,
+            forces=self._forces, vdot=self._vdot, tau=self._tau, force_sum=self._force_sum)
+        table = ArrayTable(arrays[name] for name in QP_TABLE_ARRAYS)
+        c.table, c.table_inputs = (table, inputs) if reusable else (None, ())
+        return table
 
     def _solve_with_daqp(self, c: _Configuration):
         """``(z, exitflag, iterations)`` of DAQP on configuration ``c``'s problem (warm-started from

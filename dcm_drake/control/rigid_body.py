@@ -25,6 +25,7 @@ import numba
 import numpy as np
 from numba.types import float64, int64, void
 
+from dcm_drake._array_table import TABLE, ArrayTable, idx, mask, mat, ten, vec
 from dcm_drake._numba import BOOL_IN, IDX, MASK, MAT, MAT_IN, TEN, TEN_IN, VEC, VEC_IN
 
 #: Joint types of :attr:`RigidBodyTree.joint_type`.
@@ -85,6 +86,7 @@ class TreeState:
                   "force": (n, 6),  # composite body forces of the Newton-Euler pass
                   "frames": (2, 3, 3), "vectors": (6, 6)}  # scratch
         self._buffers = [np.zeros(shape) for shape in shapes.values()]
+        self._table, self._table_tree = None, None  # (evaluate)
         for name, buffer in zip(shapes, self._buffers):
             if name in self._OUTPUTS:
                 view = buffer.view()
@@ -93,9 +95,10 @@ class TreeState:
 
     def evaluate(self, tree: RigidBodyTree, x) -> None:
         """Evaluates the tree at ``x`` (nq + nv) into the buffers."""
-        evaluate_tree(tree.parent, tree.joint_type, tree.q_start, tree.v_start, tree.R_PF, tree.p_PF,
-                      tree.axis, tree.R_MB, tree.p_MB, tree.mass, tree.com, tree.inertia,
-                      tree.reflected_inertia, tree.gravity, tree.dof_body, tree.supports, x, *self._buffers)
+        if tree is not self._table_tree:  # (the tree's arrays and the buffers: one argument, see _array_table)
+            self._table = ArrayTable([getattr(tree, name) for name in _TREE_ARRAYS] + self._buffers)
+            self._table_tree = tree
+        evaluate_tree_from_table(self._table.rows, x)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -380,3 +383,20 @@ def frame_jacobian_and_bias(S, support, R_WB, p_WB, V, A_bias, p_BF, J, bias, p)
     ``vdot = 0``) and origin ``p`` (world), for a frame at ``p_BF`` on a body at ``(R_WB, p_WB)``
     with ground-coordinate velocity ``V`` and bias ``A_bias``."""
     _frame_jacobian_and_bias_into(S, support, R_WB, p_WB, V, A_bias, p_BF, J, bias, p, np.empty(3))
+
+
+#: The tree's arrays in :func:`evaluate_tree`'s order; :func:`evaluate_tree_from_table`'s table has
+#: them and then :class:`TreeState`'s buffers.
+_TREE_ARRAYS = ("parent", "joint_type", "q_start", "v_start", "R_PF", "p_PF", "axis", "R_MB", "p_MB", "mass", "com",
+                "inertia", "reflected_inertia", "gravity", "dof_body", "supports")
+
+
+@numba.njit(void(TABLE, VEC_IN), cache=True)
+def evaluate_tree_from_table(t, x):
+    """:func:`evaluate_tree` at ``x`` on the arrays of an :class:`~dcm_drake._array_table.ArrayTable`
+    ``t`` (the tree's ``_TREE_ARRAYS``, then the buffers of a :class:`TreeState`): one array argument
+    in place of 30."""
+    evaluate_tree(idx(t, 0), idx(t, 1), idx(t, 2), idx(t, 3), ten(t, 4), mat(t, 5), mat(t, 6), ten(t, 7), mat(t, 8),
+                  vec(t, 9), mat(t, 10), ten(t, 11), vec(t, 12), vec(t, 13), idx(t, 14), mask(t, 15), x, ten(t, 16),
+                  mat(t, 17), mat(t, 18), mat(t, 19), mat(t, 20), mat(t, 21), vec(t, 22), vec(t, 23), vec(t, 24),
+                  ten(t, 25), mat(t, 26), mat(t, 27), ten(t, 28), mat(t, 29))

@@ -18,7 +18,13 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dcm_drake.control.kernels import all_finite, bias_and_force_sum, desired_force_sum, posture_rows, task_rows
+from dcm_drake._array_table import ArrayTable
+from dcm_drake.control.kernels import (
+    CONTROLLER_ROWS_TABLE_ARRAYS,
+    all_finite,
+    controller_rows_from_table,
+    desired_force_sum,
+)
 from dcm_drake.control.qp import ContactSurface, WholeBodyQp, rpy_to_rotation
 from dcm_drake.method.walking_plan import GRAVITY
 from dcm_drake.method.walking_plan import SIDES
@@ -294,7 +300,8 @@ class WholeBodyController(LeafSystem):
         self._h, self._F_des = np.zeros(nv), np.zeros(3)
         self._tau_clipped, self._negative_tau_limits = np.zeros(nu), -self._tau_limits
         self._zero3 = np.zeros(3)
-        self._rpy_cached, self._R_des = None, None
+        self._rpy_cached, self._R_des = None, np.eye(3)  # (written in place: the rows' table holds it)
+        self._rows_table = self._rows_model = None  # (_controller_rows_table)
         # Per foot: its level sole at the yaw of its swing reference (set when it swings).
         self._level_soles, self._level_yaws = np.tile(np.eye(3), (len(SIDES), 1, 1)), [0.0] * len(SIDES)
         # The floating base's velocities are the pelvis's angular velocity and its origin's
@@ -410,6 +417,24 @@ class WholeBodyController(LeafSystem):
         return (self._kinematics.body_row(frame.body()), X_BF.rotation().matrix(),
                 np.asarray(X_BF.translation(), dtype=float))
 
+    def _controller_rows_table(self, model) -> ArrayTable:
+        """The ArrayTable of ``controller_rows_from_table`` on the evaluated tree ``model`` (a
+        :class:`~dcm_drake.control.rigid_body.TreeState`, the same every tick: built once)."""
+        arrays = dict(
+            damping=self._damping, model_h=model.h, com=model.com, weight_force=self._weight_force, h=self._h,
+            force=self._F_des, S=model.S, R=model.R, p=model.p, V=model.V, A_bias=model.A_bias,
+            supports=self._kinematics.tree.supports, orientation_rows_of=self._orientation_tree_rows,
+            R_BF=self._orientation_R_BF, orientation_gains=self._orientation_gains, R_des=self._R_des,
+            foot_rows=self._foot_rows, corners=self._corners, corner_start=self._corner_start,
+            sole_rows=self._sole_rows, sole_R_BF=self._sole_R_BF, sole_p_BF=self._sole_p_BF,
+            R_level=self._level_soles, gains=self._foot_gains, Jc=self._Jc, foot_J=self._foot_J,
+            foot_rhs=self._foot_rhs, task_J=self._task_J, task_rhs=self._task_rhs, task_w=self._task_w,
+            frame_J=self._frame_J, vectors=self._task_vectors, mats=self._task_mats, q_index=self._q_index,
+            v_index=self._v_joint_index, q_nominal=self._q_nominal, q_joints=self._q_joints,
+            v_joints=self._v_joints, posture_rhs=self._posture_rhs)
+        self._rows_table, self._rows_model = ArrayTable(arrays[name] for name in CONTROLLER_ROWS_TABLE_ARRAYS), model
+        return self._rows_table
+
     def solve_qp(self, x, vrp_cmd, perturbation, contact, foot_refs, rpy_ref):
         """Evaluates the model and solves one QP (what an update does); returns a QpResult.
 
@@ -420,36 +445,27 @@ class WholeBodyController(LeafSystem):
         # (No copies for the ports' float arrays: asarray returns them as they are.)
         x, vrp_cmd = np.asarray(x, dtype=float), np.asarray(vrp_cmd, dtype=float)
         perturbation, rpy_ref = np.asarray(perturbation, dtype=float), np.asarray(rpy_ref, dtype=float)
-        contact = np.asarray(contact, dtype=bool)
+        contact, foot_refs = np.asarray(contact, dtype=bool), np.asarray(foot_refs, dtype=float)
         model = self._kinematics.tree_state(x)
-        tree = self._kinematics.tree
-        v = x[self._nq:]
-        # h with the joints' damping and F_hat on the floating base (at the pelvis origin), and F_des.
-        M, h, F_des = model.M, self._h, self._F_des
-        bias_and_force_sum(self._damping, v, model.h, self._base_linear.start, perturbation, model.com, vrp_cmd,
-                           self._force_gain, self._weight_force, h, F_des)
-
-        # The orientation, stance and swing rows (kernels.task_rows), at the desired base and upper-body
-        # rotation and, for each swinging foot, its level sole at its reference yaw.
+        # The desired base and upper-body rotation and, for each swinging foot, its level sole at its
+        # reference yaw (in place: the rows' table holds these arrays).
         rpy_key = rpy_ref.tobytes()
         if rpy_key != self._rpy_cached:
-            self._R_des, self._rpy_cached = rpy_to_rotation(rpy_ref), rpy_key
+            self._R_des[:], self._rpy_cached = rpy_to_rotation(rpy_ref), rpy_key
         for i in range(len(SIDES)):
             if not contact[i] and foot_refs[10 * i + 9] != self._level_yaws[i]:
                 self._level_yaws[i] = yaw = foot_refs[10 * i + 9]
                 self._level_soles[i] = rpy_to_rotation((0.0, 0.0, yaw))
-        task_rows(model.S, model.R, model.p, model.V, model.A_bias, tree.supports, self._orientation_tree_rows,
-                  self._orientation_R_BF, self._orientation_gains, self._R_des, self._foot_rows, self._corners,
-                  self._corner_start, self._sole_rows, self._sole_R_BF, self._sole_p_BF, contact, foot_refs,
-                  self._level_soles, self._foot_gains, v, self._feet_row0, self._Jc, self._foot_J, self._foot_rhs,
-                  self._task_J, self._task_rhs, self._task_w, self._frame_J, self._task_vectors, self._task_mats)
-
-        q_joints, v_joints, posture_rhs = self._q_joints, self._v_joints, self._posture_rhs
-        posture_rows(x, self._q_index, self._v_joint_index, self._q_nominal, p.posture_kp, p.posture_kd,
-                     q_joints, v_joints, posture_rhs)
+        # h with the joints' damping and F_hat on the floating base (at the pelvis origin), F_des,
+        # the orientation, stance and swing rows, and the posture rows: one compiled call.
+        table = self._rows_table if model is self._rows_model else self._controller_rows_table(model)
+        controller_rows_from_table(table.rows, x, contact, foot_refs, perturbation, vrp_cmd, self._nq,
+                                   self._base_linear.start, self._feet_row0, self._force_gain, p.posture_kp,
+                                   p.posture_kd)
         t1 = time.perf_counter()
-        result = self.qp.solve(M, h, self._Jc, contact, self._foot_J, self._foot_rhs, self._task_J,
-                               self._task_rhs, self._task_w, posture_rhs, F_des, q_joints, v_joints)
+        result = self.qp.solve(model.M, self._h, self._Jc, contact, self._foot_J, self._foot_rhs, self._task_J,
+                               self._task_rhs, self._task_w, self._posture_rhs, self._F_des, self._q_joints,
+                               self._v_joints)
         if self.timings is not None:
             self.timings.append((t1 - t0, self.qp.t_assembly, self.qp.t_solve))
         return result
