@@ -24,6 +24,7 @@ import numba
 import numpy as np
 from numba.types import Tuple, boolean, float64, int64, void
 
+from dcm_drake._array_table import TABLE, idx, mat, ten, vec
 from dcm_drake._numba import BOOL_IN, IDX, MAT, MAT_IN, TEN_IN, VEC, VEC_IN
 
 
@@ -485,3 +486,32 @@ def solve_d2(waypoints, weights, starts):
         waypoints[1, i] = v2
         starts[1, i] = a2 * v2 + b2 * q + g2 * xi
         starts[0, i] = p  # xi_0,1 = v_wp,1: D2, exact up to rounding
+
+
+# ---------------------------------------------------------------------------------------------
+# The evaluations at one time on a trajectory's table: one array argument for the phases' ten
+# arrays (why: :mod:`dcm_drake._array_table`), rows ``DcmTrajectory.evaluation_table``'s:
+# starts, durations, kinds, polynomials, sigma_end, gamma0, v0, dv, c, the last waypoint.
+
+@numba.njit(void(float64, TABLE, MAT_IN, float64, boolean, MAT), cache=True)
+def references_at_table(t, T, K, b, with_com, out):
+    """:func:`references_at` on a trajectory's table ``T``."""
+    references_at(t, vec(T, 0), vec(T, 1), idx(T, 2), ten(T, 3), vec(T, 5), mat(T, 6), mat(T, 7), mat(T, 8), K,
+                  vec(T, 9), b, with_com, out)
+
+
+@numba.njit(void(float64, TABLE, float64, MAT_IN, MAT_IN, MAT, VEC), cache=True)
+def moved_references_table(t, T, b, offsets, end_map, out, weights):
+    """:func:`moved_references` on a trajectory's table ``T``."""
+    moved_references(t, vec(T, 0), vec(T, 1), idx(T, 2), ten(T, 3), vec(T, 4), mat(T, 6), mat(T, 7), mat(T, 8),
+                     vec(T, 9), b, offsets, end_map, out, weights)
+
+
+@numba.njit(void(float64, VEC_IN, TABLE, float64, MAT_IN, float64, VEC_IN, VEC_IN, VEC_IN, VEC_IN, boolean, float64,
+                 float64, float64, float64, float64, float64, MAT), cache=True)
+def clamped_adjustment_table(t, dcm, T, b, terms, s, position, own, stance, stance_moved_by, stance_moved, stance_yaw,
+                             sign, max_forward, max_backward, min_width, max_width, out):
+    """:func:`clamped_adjustment` on a trajectory's table ``T``."""
+    clamped_adjustment(t, dcm, vec(T, 0), vec(T, 1), idx(T, 2), ten(T, 3), vec(T, 4), mat(T, 6), mat(T, 7),
+                       mat(T, 8), vec(T, 9), b, terms, s, position, own, stance, stance_moved_by, stance_moved,
+                       stance_yaw, sign, max_forward, max_backward, min_width, max_width, out)

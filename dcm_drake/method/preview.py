@@ -24,6 +24,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from dcm_drake._array_table import ArrayTable
 from dcm_drake.method import kernels
 from dcm_drake.method.interpolation import (
     PhasePolynomials,
@@ -447,9 +448,7 @@ class DcmTrajectory:
         if t != t:
             raise ValueError("time t is NaN")
         K = self._com_phase_constants(com0) if with_com else self._v0  # (K is not read without the CoM)
-        kernels.references_at(t, self._starts, self._durations, self._table.kinds, self._table.poly.polynomials,
-                              self._table.poly.gamma0, self._v0, self._dv, self._c, K, self._waypoints[-1], self.b,
-                              with_com, out)
+        kernels.references_at_table(t, self.evaluation_table.rows, K, self.b, with_com, out)
         return out
 
     @functools.cached_property
@@ -583,7 +582,8 @@ class DcmTrajectory:
         t = float(t)
         if t != t:
             raise ValueError("time t is NaN")
-        kernels.moved_references(t, *self.evaluation_arrays, offsets, self.boundary_maps[1], out, weights)
+        kernels.moved_references_table(t, self.evaluation_table.rows, self.b, offsets, self.boundary_maps[1], out,
+                                       weights)
 
     def offset_terms_table(self, offsets) -> np.ndarray:
         """(n_phi, 9): the :meth:`offset_terms` of every phase, each as that method computes it (for
@@ -593,13 +593,13 @@ class DcmTrajectory:
         return table
 
     @functools.cached_property
-    def evaluation_arrays(self) -> tuple:
-        """``(starts, durations, kinds, polynomials, sigma_end, v0, dv, c, last waypoint, b)``: the
-        phases as a compiled evaluation at one time reads them (``kernels.clamped_adjustment``;
-        see :func:`~dcm_drake.method.kernels.references_at`)."""
+    def evaluation_table(self) -> ArrayTable:
+        """The phases' arrays as one argument of the compiled evaluations at one time
+        (``kernels.references_at_table`` and the others after it, in their order there)."""
         table = self._table
-        return (self._starts, self._durations, table.kinds, table.poly.polynomials, table.poly.sigma_end, self._v0,
-                self._dv, self._c, self._waypoints[-1], self.b)
+        arrays = (self._starts, self._durations, table.kinds, table.poly.polynomials, table.poly.sigma_end,
+                  table.poly.gamma0, self._v0, self._dv, self._c, self._waypoints[-1])
+        return ArrayTable(np.ascontiguousarray(a) for a in arrays)  # (copies of the strided ones: constants)
 
     def moved_references(self, t, offsets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(vrp, dcm, dcm_dot)`` at time ``t`` of this trajectory with its waypoints moved by

@@ -536,24 +536,24 @@ class StepAdjustment:
         one compiled call (``kernels.clamped_adjustment``: the Python floats of :func:`_clamped`)."""
         moved = self._moved_by_committed(footsteps, committed)
         out, limits = np.empty((3, 3)), self.limits
-        kernels.clamped_adjustment(float(t), np.asarray(dcm, dtype=float), *self._decision_data(plan, footsteps, moved, k),
-                                   limits.max_forward_m, limits.max_backward_m, limits.min_width_m, limits.max_width_m,
-                                   out)
+        kernels.clamped_adjustment_table(float(t), np.asarray(dcm, dtype=float),
+                                         *self._decision_data(plan, footsteps, moved, k), limits.max_forward_m,
+                                         limits.max_backward_m, limits.min_width_m, limits.max_width_m, out)
         xi_err, wanted, dv = out[0], out[1], out[2]
         clamped = math.sqrt(kernels.squared_distance(dv, wanted)) > 1e-9  # (_norm; 1e-9: the clamp's rounding)
         return xi_err, dv, bool(clamped)
 
     def _decision_data(self, plan, footsteps, moved: _Moved, k: int) -> tuple:
-        """What ``kernels.clamped_adjustment`` reads of the plan, of footstep ``k`` and its stance foot,
-        and of the committed adjustments (``moved``; what they add in each phase, (23)), between the
+        """What ``kernels.clamped_adjustment_table`` reads of the plan, of footstep ``k`` and its stance
+        foot, and of the committed adjustments (``moved``; what they add in each phase, (23)), between the
         time and DCM and the reach's limits. Remembered for the last ones: they change at touchdowns
         only. (Keyed on the plan, footsteps and ``moved``, held, and ``k``.)"""
         last = self._decision
         if last is None or last[0] is not plan or last[1] is not footsteps or last[2] is not moved or last[3] != k:
             trajectory, step, offsets = plan.trajectory, plan.footsteps[k], moved.footsteps
             stance = stance_of(plan, 0, offsets) if k == 0 else plan.footsteps[k - 1]  # (the initial feet stay)
-            data = (*trajectory.evaluation_arrays, trajectory.offset_terms_table(moved.waypoints), footsteps[k].s,
-                    step.position, offsets[k], stance.position, offsets[k - 1], k > 0, stance.yaw,
+            data = (trajectory.evaluation_table.rows, trajectory.b, trajectory.offset_terms_table(moved.waypoints),
+                    footsteps[k].s, step.position, offsets[k], stance.position, offsets[k - 1], k > 0, stance.yaw,
                     1.0 if step.side == "left" else -1.0)
             last = self._decision = plan, footsteps, moved, k, data
         return last[4]
