@@ -2,12 +2,13 @@
 takes of its rows (:func:`vec`, :func:`mat`, :func:`ten`, :func:`idx`, :func:`flags`, :func:`mask`).
 
 Why. numba unboxes each array argument of a call from Python: it reads the array object and its
-shape and strides and allocates a MemInfo for it, and in the 1 kHz loop, where the plant's step
-has pushed those objects out of the cache, that costs 0.15-0.25 us an array (measured: 59 more
-arrays a tick cost 9-14 us, ``/tmp`` benchmarks in the round's note). The controller's kernels take
-30-60 arrays each, and most of them are the same buffers every tick. A table of those buffers'
-addresses and shapes is one array argument, and the views a kernel takes of its rows cost a few
-instructions each, with no MemInfo.
+shape and strides and allocates a MemInfo for it. Hot that is about 0.05 us an array, but in the
+1 kHz loop, where the plant's step has pushed those objects out of the cache, 0.15-0.25 us (59
+more array arguments to a call a tick cost a standing simulation 9-14 us a tick, in one process
+against the same diagram without them). The controller's kernels took 30-60 arrays each, most of
+them the same buffers every tick. A table of those buffers' addresses and shapes is one array
+argument, and the views a kernel takes of its rows cost a few instructions each, with no MemInfo
+(60 views: 0.23 us hot, against 3.2 us for 60 array arguments).
 
 Safety. The table holds references to its arrays, so the addresses stay valid as long as the
 table lives; it accepts only C-contiguous float64, int64 and bool arrays of up to 3 dimensions
@@ -50,6 +51,11 @@ class ArrayTable:
             rows[k, 1:1 + array.ndim] = array.shape
         rows.setflags(write=False)
         self.rows = rows
+
+    def __reduce__(self):
+        # A copy (copy, deepcopy, pickle) is built again from its arrays: a deep copy's or an
+        # unpickled table's rows then hold the addresses of its own arrays, not this table's.
+        return ArrayTable, (self.arrays,)
 
     def holds(self, arrays) -> bool:
         """True if ``arrays`` are this table's arrays, object for object (then ``rows`` views them)."""

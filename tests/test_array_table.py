@@ -1,5 +1,8 @@
 """ArrayTable: a compiled kernel's views of its rows are the arrays themselves."""
 
+import copy
+import pickle
+
 import numba
 import numpy as np
 import pytest
@@ -34,3 +37,17 @@ def test_views_read_and_write_the_arrays():
 def test_arrays_a_view_could_misread_are_refused(bad):
     with pytest.raises(ValueError, match="array 1 of the table"):
         ArrayTable([np.zeros(2), bad])
+
+
+def test_copies_view_their_own_arrays():
+    """A deep copy or an unpickled table views its own copies of the arrays (a kernel writing through
+    it leaves the original's), and shares arrays as the objects holding it do."""
+    arrays = [np.arange(5.0), np.zeros((3, 4)), np.zeros((2, 3, 4)), np.arange(4), np.ones(3, bool),
+              np.ones((2, 2), bool)]
+    owner = {"table": ArrayTable(arrays), "first": arrays[0]}
+    for clone in (copy.deepcopy(owner), pickle.loads(pickle.dumps(owner))):
+        table = clone["table"]
+        assert table.arrays[0] is clone["first"] and table.arrays[0] is not arrays[0]
+        _read_and_write(table.rows)
+        assert table.arrays[0][-1] == -1.0 and arrays[0][-1] == 4.0
+    assert copy.copy(owner["table"]).holds(arrays)
