@@ -490,21 +490,29 @@ def solve_d2(waypoints, weights, starts):
 
 # ---------------------------------------------------------------------------------------------
 # The evaluations at one time on a trajectory's table: one array argument for the phases' ten
-# arrays (why: :mod:`dcm_drake._array_table`), rows ``DcmTrajectory.evaluation_table``'s:
-# starts, durations, kinds, polynomials, sigma_end, gamma0, v0, dv, c, the last waypoint.
+# arrays (why: :mod:`dcm_drake._array_table`), rows ``DcmTrajectory.evaluation_table``'s.
+
+@numba.njit(cache=True)
+def _phase_views(T):
+    """The rows of a trajectory's table ``T`` as views: ``(starts, durations, kinds, polynomials,
+    sigma_end, gamma0, v0, dv, c, last waypoint)``."""
+    return (vec(T, 0), vec(T, 1), idx(T, 2), ten(T, 3), vec(T, 4), vec(T, 5), mat(T, 6), mat(T, 7), mat(T, 8),
+            vec(T, 9))
+
 
 @numba.njit(void(float64, TABLE, MAT_IN, float64, boolean, MAT), cache=True)
 def references_at_table(t, T, K, b, with_com, out):
     """:func:`references_at` on a trajectory's table ``T``."""
-    references_at(t, vec(T, 0), vec(T, 1), idx(T, 2), ten(T, 3), vec(T, 5), mat(T, 6), mat(T, 7), mat(T, 8), K,
-                  vec(T, 9), b, with_com, out)
+    starts, durations, kinds, polynomials, _, gamma0, v0, dv, c, last = _phase_views(T)
+    references_at(t, starts, durations, kinds, polynomials, gamma0, v0, dv, c, K, last, b, with_com, out)
 
 
 @numba.njit(void(float64, TABLE, float64, MAT_IN, MAT_IN, MAT, VEC), cache=True)
 def moved_references_table(t, T, b, offsets, end_map, out, weights):
     """:func:`moved_references` on a trajectory's table ``T``."""
-    moved_references(t, vec(T, 0), vec(T, 1), idx(T, 2), ten(T, 3), vec(T, 4), mat(T, 6), mat(T, 7), mat(T, 8),
-                     vec(T, 9), b, offsets, end_map, out, weights)
+    starts, durations, kinds, polynomials, sigma_end, _, v0, dv, c, last = _phase_views(T)
+    moved_references(t, starts, durations, kinds, polynomials, sigma_end, v0, dv, c, last, b, offsets, end_map, out,
+                     weights)
 
 
 @numba.njit(void(float64, VEC_IN, TABLE, float64, MAT_IN, float64, VEC_IN, VEC_IN, VEC_IN, VEC_IN, boolean, float64,
@@ -512,6 +520,7 @@ def moved_references_table(t, T, b, offsets, end_map, out, weights):
 def clamped_adjustment_table(t, dcm, T, b, terms, s, position, own, stance, stance_moved_by, stance_moved, stance_yaw,
                              sign, max_forward, max_backward, min_width, max_width, out):
     """:func:`clamped_adjustment` on a trajectory's table ``T``."""
-    clamped_adjustment(t, dcm, vec(T, 0), vec(T, 1), idx(T, 2), ten(T, 3), vec(T, 4), mat(T, 6), mat(T, 7),
-                       mat(T, 8), vec(T, 9), b, terms, s, position, own, stance, stance_moved_by, stance_moved,
-                       stance_yaw, sign, max_forward, max_backward, min_width, max_width, out)
+    starts, durations, kinds, polynomials, sigma_end, _, v0, dv, c, last = _phase_views(T)
+    clamped_adjustment(t, dcm, starts, durations, kinds, polynomials, sigma_end, v0, dv, c, last, b, terms, s,
+                       position, own, stance, stance_moved_by, stance_moved, stance_yaw, sign, max_forward,
+                       max_backward, min_width, max_width, out)

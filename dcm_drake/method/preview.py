@@ -595,7 +595,8 @@ class DcmTrajectory:
     @functools.cached_property
     def evaluation_table(self) -> ArrayTable:
         """The phases' arrays as one argument of the compiled evaluations at one time
-        (``kernels.references_at_table`` and the others after it, in their order there)."""
+        (``kernels.references_at_table`` and the others after it), in the order of
+        ``kernels._phase_views``."""
         table = self._table
         arrays = (self._starts, self._durations, table.kinds, table.poly.polynomials, table.poly.sigma_end,
                   table.poly.gamma0, self._v0, self._dv, self._c, self._waypoints[-1])

@@ -533,7 +533,8 @@ class StepAdjustment:
 
     def _adjustment(self, plan, footsteps, k, t, dcm, committed) -> tuple[np.ndarray, np.ndarray, bool]:
         """``(xi_err, dv, clamped)``: :func:`clamped_adjustment` and whether the clamp changed it, by
-        one compiled call (``kernels.clamped_adjustment``: the Python floats of :func:`_clamped`)."""
+        one compiled call (``kernels.clamped_adjustment_table``: the Python floats of
+        :func:`_clamped`)."""
         moved = self._moved_by_committed(footsteps, committed)
         out, limits = np.empty((3, 3)), self.limits
         kernels.clamped_adjustment_table(float(t), np.asarray(dcm, dtype=float),
